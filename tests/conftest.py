@@ -1,0 +1,37 @@
+"""Shared test fixtures.
+
+Real meshes are found through :func:`meshae.paths.shared_data_dir` (``MESHAE_SHARED_DATA``,
+default ``../shared/data``); tests that need them are skipped with the reason where absent.
+Caches are redirected to a per-session temporary folder so tests never write into the repo's
+``data/cache`` nor into the shared folder.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+
+from meshae.paths import shared_data_dir
+
+
+@pytest.fixture(scope="session", autouse=True)
+def _isolated_cache(tmp_path_factory):
+    cache = tmp_path_factory.mktemp("meshae-cache")
+    old = os.environ.get("MESHAE_CACHE")
+    os.environ["MESHAE_CACHE"] = str(cache)
+    yield cache
+    if old is None:
+        os.environ.pop("MESHAE_CACHE", None)
+    else:
+        os.environ["MESHAE_CACHE"] = old
+
+
+@pytest.fixture(scope="session")
+def shared_data() -> Path:
+    """The shared real-data folder, or skip: the real meshes are not on this machine."""
+    path = shared_data_dir()
+    if not (path / "gallop").is_dir():
+        pytest.skip(f"shared real meshes not found at {path} (set MESHAE_SHARED_DATA)")
+    return path

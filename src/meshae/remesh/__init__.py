@@ -1,0 +1,5 @@
+"""Semi-regular remeshing (chapter 6): coarsening (§6.1), subdivision (§6.2), fitting, projection."""
+
+from meshae.remesh.subdivide import SemiRegularMesh, check_semiregular, subdivide
+
+__all__ = ["SemiRegularMesh", "check_semiregular", "subdivide"]

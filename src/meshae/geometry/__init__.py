@@ -5,6 +5,32 @@ from meshae.geometry.mesh import Mesh, validate_arrays
 
 __all__ = ["Mesh", "validate_arrays"]
 
+# --- geometry core: topology, checks, normalization, Laplacians, spectra, geodesics, descriptors
+from meshae.geometry.checks import CleanMaps, MeshReport, check_mesh, clean_mesh
+from meshae.geometry.descriptors import hks, wks
+from meshae.geometry.geodesics import GeodesicSolver
+from meshae.geometry.laplacian import laplacian
+from meshae.geometry.normalize import NormalizationParams, normalize_to_unit_cube, normalize_unit_area
+from meshae.geometry.spectral import SpectralBasis, project, reconstruct, spectral_basis
+
+__all__ += [
+    "CleanMaps",
+    "MeshReport",
+    "check_mesh",
+    "clean_mesh",
+    "hks",
+    "wks",
+    "GeodesicSolver",
+    "laplacian",
+    "NormalizationParams",
+    "normalize_to_unit_cube",
+    "normalize_unit_area",
+    "SpectralBasis",
+    "project",
+    "reconstruct",
+    "spectral_basis",
+]
+
 # --- metrics: distances between meshes (§2.2.1) and the reconstruction error (eq. 8.1)
 from meshae.geometry.metrics import (
     chamfer_distance,

@@ -10,7 +10,8 @@ or a collection in 1-to-1 correspondence such as FAUST) into ``(faces, vertices 
 Which library reads which format, and why:
 
 * **PLY, STL** — ``trimesh`` (``process=False, maintain_order=True``: no merging, no
-  reordering). STL stores three separate corners per facet and no shared vertices, so the
+  reordering). PLY polygons are re-fanned from the face lists trimesh keeps in its raw data,
+  because trimesh's own triangle order differs between all-quad and mixed files. STL stores three separate corners per facet and no shared vertices, so the
   corners are merged here when they coincide exactly, numbered in order of first appearance
   (without this an STL "mesh" has no connectivity at all).
 * **OBJ** — a small numpy reader in this module. trimesh keeps the order of plain OBJ files
@@ -47,14 +48,14 @@ def fan_triangulate(polygons: np.ndarray) -> np.ndarray:
 
     The fan around the first corner keeps the polygon's orientation; the triangles of one
     polygon are consecutive, polygons stay in input order. A quad ``(a, b, c, d)`` gives
-    ``(a, b, c), (c, d, a)``: the fan's triangles with the second one's corners rotated, exactly
-    as trimesh triangulates PLY quads, so that a quad mesh gives identical faces from every format.
+    ``(a, b, c), (c, d, a)``: the fan's triangles with the second one's corners rotated, as
+    trimesh writes quads (so faces agree with trimesh-made meshes, too).
     """
     polygons = np.asarray(polygons)
     k = polygons.shape[1]
     if k < 3:
         raise ValueError(f"polygons need at least 3 corners, got {k}")
-    if k == 4:  # the same two triangles as the fan, corners rotated as trimesh's PLY reader does
+    if k == 4:  # the fan's two triangles, the second one's corners rotated as trimesh does
         return polygons[:, [0, 1, 2, 2, 3, 0]].reshape(-1, 3)
     second = np.arange(1, k - 1)
     tris = np.stack(
@@ -158,9 +159,43 @@ def _read_with_trimesh(path: Path) -> tuple[np.ndarray, np.ndarray]:
         loaded = geometries[0]
     vertices = np.asarray(loaded.vertices, dtype=np.float64)
     faces = np.asarray(getattr(loaded, "faces", np.zeros((0, 3), dtype=np.int64)), dtype=np.int64)
+    if path.suffix.lower() == ".ply":
+        polygons = _ply_polygons(getattr(loaded, "metadata", {}))
+        if isinstance(polygons, np.ndarray) and len(polygons):
+            faces = polygons if polygons.shape[1] == 3 else fan_triangulate(polygons)
+        elif isinstance(polygons, list):
+            faces = _triangulate_mixed(polygons, path)
     if path.suffix.lower() == ".stl" and len(faces):
         vertices, faces = _merge_coincident(vertices, faces)
     return vertices, faces
+
+
+def _ply_polygons(metadata: dict) -> np.ndarray | list | None:
+    """The PLY face lists as written in the file, from trimesh's raw element data.
+
+    trimesh triangulates polygons itself, and in an order that depends on the file (all-quad
+    files give all first triangles, then all second ones); re-fanning the raw lists gives the
+    same faces as the OBJ and OFF readers. Returns ``(m, k)`` int array, a list of lists for
+    mixed arity, or ``None`` when the raw data is not available (then trimesh's faces are used).
+    """
+    data = metadata.get("_ply_raw", {}).get("face", {}).get("data")
+    if data is None:
+        return None
+    if isinstance(data, np.ndarray) and data.dtype.names:
+        name = next((n for n in ("vertex_indices", "vertex_index") if n in data.dtype.names), None)
+        if name is None:
+            return None
+        column = data[name]
+        return np.asarray(column["f1"] if column.dtype.names else column, dtype=np.int64).reshape(len(data), -1)
+    if isinstance(data, dict):
+        column = data.get("vertex_indices", data.get("vertex_index"))
+        if column is None:
+            return None
+        column = np.asarray(column)
+        if column.dtype == object:
+            return [np.asarray(row, dtype=np.int64).tolist() for row in column]
+        return column.astype(np.int64).reshape(len(column), -1)
+    return None
 
 
 def _merge_coincident(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

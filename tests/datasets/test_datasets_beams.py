@@ -114,3 +114,12 @@ def test_deterministic_by_seed():
     assert not np.allclose(a.vertices, c.vertices)
     with pytest.raises(ValueError, match="unknown BEAMS components"):
         make_beams(components=["door"])
+
+
+def test_faces_point_away_from_the_profile_inside():
+    for component in COMPONENTS:
+        axial, section, normal, _, faces = beam_mesh(component)
+        points = np.column_stack([axial, section])
+        face_normal = np.cross(points[faces[:, 1]] - points[faces[:, 0]], points[faces[:, 2]] - points[faces[:, 0]])
+        outward = np.column_stack([np.zeros(len(normal)), normal])[faces].mean(1)
+        assert np.all(np.einsum("ij,ij->i", face_normal, outward) > 0), component.name

@@ -9,8 +9,6 @@ from dataset_files import grid_mesh, write_obj
 from meshae.datasets.gallop import load_gallop, load_gallop_obj_folder, load_gallop_semiregular
 from meshae.errors import MeshDataError
 
-pytestmark = pytest.mark.shared_data
-
 SIZES = {"horse": 8431, "camel": 21887, "elephant": 42321}
 
 
@@ -19,6 +17,7 @@ def gallop(shared_data):
     return {s.name: s for s in load_gallop(shared_data / "gallop")}
 
 
+@pytest.mark.shared_data
 def test_sizes_split_and_metadata(gallop):
     assert list(gallop) == ["horse", "camel", "elephant"]
     for name, n in SIZES.items():
@@ -30,6 +29,7 @@ def test_sizes_split_and_metadata(gallop):
         assert ("derived" in s.source) is (name == "camel")
 
 
+@pytest.mark.shared_data
 def test_scale_to_sumner_reproduces_the_normalization_range(gallop):
     # SOURCES.md 1a: CraGL = Sumner x s; the global min/max of Sumner's sequence are norm_min/max.
     for name in ("horse", "elephant"):
@@ -43,6 +43,7 @@ def test_scale_to_sumner_reproduces_the_normalization_range(gallop):
                                [camel.info["norm_min"], camel.info["norm_max"]], rtol=0.02)
 
 
+@pytest.mark.shared_data
 @pytest.mark.parametrize("animal,folder,file", [("horse", "horse-gallop", "0001.obj"), ("elephant", "elephant-gallop", "1.obj")])
 def test_untouched_obj_original_equals_npz_frame_0(shared_data, gallop, tmp_path, animal, folder, file):
     sequence = load_gallop_obj_folder(shared_data / "gallop/irregular" / folder)  # CraGL layout, one frame
@@ -51,6 +52,7 @@ def test_untouched_obj_original_equals_npz_frame_0(shared_data, gallop, tmp_path
     assert np.abs(sequence.vertices[0] - gallop[animal].vertices[0]).max() < 1e-7  # float32 round trip
 
 
+@pytest.mark.shared_data
 def test_semiregular_frames_have_256_times_the_base_faces(shared_data):
     sequences = load_gallop_semiregular(shared_data / "gallop")
     assert [s.name for s in sequences] == ["horse_sr4", "camel_sr4", "elephant_sr4"]
@@ -89,3 +91,13 @@ def test_missing_animal_says_where_it_looked(tmp_path):
         load_gallop(tmp_path, animals=["horse"])
     with pytest.raises(ValueError, match="unknown GALLOP animals"):
         load_gallop(tmp_path, animals=["zebra"])
+
+
+def test_load_gallop_falls_back_to_obj_folders(tmp_path):
+    vertices, faces = grid_mesh(2, 2)
+    (tmp_path / "camel").mkdir()
+    for n in range(1, 11):
+        write_obj(tmp_path / "camel" / f"camel-gallop-{n:02d}.obj", vertices * n, faces)
+    (camel,) = load_gallop(tmp_path, animals=["camel"])
+    assert camel.n_frames == 10 and camel.split.count("train") == 7 and camel.info["derived"] is False
+    np.testing.assert_allclose(camel.vertices[4], vertices * 5)

@@ -57,6 +57,7 @@ def test_obj_keeps_file_order_with_groups_texture_indices_and_negative_indices(t
     assert mesh.faces.tolist() == [[1, 2, 3], [2, 4, 3]]
 
 
+@pytest.mark.shared_data
 def test_horse_obj_keeps_8431_vertices_in_file_order(shared_data):
     path = shared_data / "gallop/irregular/horse-gallop/0001.obj"
     mesh = read_mesh(path)

@@ -1,0 +1,4 @@
+defaults:
+  - sqlite
+  - _self_
+enabled: false

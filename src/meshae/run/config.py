@@ -1,0 +1,234 @@
+"""Composing, validating, hashing and flattening the Hydra configuration of ``conf/``.
+
+* :func:`compose_config` — the same composition Hydra's command-line entry points do, callable
+  from Python (tests, the Snakefile); errors become :class:`ConfigError` whose message carries
+  the offending config path (``full_key: train.epochs``).
+* :func:`config_hash` — a digest of what determines a run's result (dataset, model, train
+  settings minus cosmetics); train outputs depend on it, so a changed value re-runs exactly
+  the runs it affects.
+* :func:`flatten` — ``{"train.lr": 0.001, ...}`` for MLflow params.
+* :func:`run_plan` — the (dataset, model, seed) runs of one experiment file with their paths.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+from omegaconf import DictConfig, OmegaConf
+
+from meshae.paths import project_root
+from meshae.run.schema import register_schemas
+
+__all__ = [
+    "ConfigError",
+    "config_dir",
+    "compose_config",
+    "to_plain",
+    "config_hash",
+    "flatten",
+    "experiment_names",
+    "RunSpec",
+    "run_plan",
+]
+
+CONF_DIR_ENV = "MESHAE_CONF_DIR"
+# What each stage's result depends on: (section, keys to drop) — a changed value re-runs a stage
+# only if it enters that stage's hash.
+_EVALUATION_ONLY = {"dataset": ("report_by", "report_columns", "shape_key", "real_data"),
+                    "model": ("eval_batch_size",)}
+_COSMETIC = {"train": ("progress", "threads", "checkpoint_every")}
+STAGES = ("prepare", "train", "evaluate", "table")
+
+class ConfigError(ValueError):
+    """The configuration does not compose or does not validate; the message names the key."""
+
+
+def config_dir() -> Path:
+    """``conf/`` of the repository (override with ``MESHAE_CONF_DIR``)."""
+    override = os.environ.get(CONF_DIR_ENV)
+    return Path(override).resolve() if override else project_root() / "conf"
+
+
+def _describe(error: BaseException) -> str:
+    """The error and its causes, one per line (Hydra hides the key path in ``__cause__``)."""
+    parts, seen = [], set()
+    while error is not None and id(error) not in seen and len(parts) < 3:
+        seen.add(id(error))
+        if "$VALUE" not in str(error):  # OmegaConf's unformatted template of the same message
+            parts.append(f"{type(error).__name__}: {error}")
+        error = error.__cause__ or error.__context__
+    return "\n".join(parts)
+
+
+def _unknown_keys(node: Any, path: str = "") -> list[str]:
+    """Keys present in a structured node but not in its dataclass (Hydra's ``+key=`` adds them)."""
+    found = []
+    if isinstance(node, DictConfig):
+        object_type = OmegaConf.get_type(node)
+        if dataclasses.is_dataclass(object_type):
+            allowed = {f.name for f in dataclasses.fields(object_type)}
+            found += [f"{path}{key}" for key in node.keys() if key not in allowed]
+        for key in node.keys():
+            if key != "hydra":
+                found += _unknown_keys(node._get_node(key), f"{path}{key}.")
+    return found
+
+
+def compose_config(overrides: Sequence[str] = (), config_name: str = "config") -> DictConfig:
+    """Compose ``conf/<config_name>.yaml`` with Hydra overrides and resolve it fully.
+
+    Raises:
+        ConfigError: a group option, key or type is wrong (message with the config path).
+    """
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+
+    register_schemas()
+    if GlobalHydra.instance().is_initialized():
+        GlobalHydra.instance().clear()
+    try:
+        with initialize_config_dir(str(config_dir()), version_base=None, job_name="meshae"):
+            cfg = compose(config_name=config_name, overrides=list(overrides))
+        check_config(cfg)
+    except ConfigError:
+        raise
+    except Exception as error:
+        raise ConfigError(f"invalid configuration (overrides {list(overrides)}):\n{_describe(error)}") from None
+    return cfg
+
+
+def check_config(cfg: DictConfig) -> None:
+    """Resolve every interpolation (type-checked by the schema) and check cross-key rules."""
+    try:
+        OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
+    except Exception as error:
+        raise ConfigError(f"invalid configuration:\n{_describe(error)}") from None
+    unknown = _unknown_keys(cfg)
+    if unknown:
+        raise ConfigError(f"invalid configuration: unknown keys {unknown} (not in meshae.run.schema)")
+    if cfg.dataset.normalization.mode not in ("sequence", "shape", "none"):
+        raise ConfigError(f"dataset.normalization.mode must be sequence|shape|none, got {cfg.dataset.normalization.mode!r}")
+    if cfg.dataset.normalization.method not in ("centered", "minmax"):
+        raise ConfigError(f"dataset.normalization.method must be centered|minmax, got {cfg.dataset.normalization.method!r}")
+    if cfg.dataset.report_by not in (None, "sequence"):
+        raise ConfigError(f"dataset.report_by must be null or 'sequence', got {cfg.dataset.report_by!r}")
+    device = cfg.train.device
+    if device not in ("auto", "cpu") and not device.startswith("cuda"):
+        raise ConfigError(f"train.device must be auto|cpu|cuda[:i], got {device!r}")
+
+
+def to_plain(cfg: DictConfig, sections: Iterable[str] | None = None) -> dict[str, Any]:
+    """Resolved plain dict (the ``hydra`` node dropped), optionally only some sections."""
+    plain = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
+    plain.pop("hydra", None)
+    if sections is not None:
+        plain = {key: plain[key] for key in sections}
+    return plain
+
+
+def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
+    """Digest of what determines one stage's result (so only affected stages re-run).
+
+    * ``prepare``: ``dataset.loader`` and ``dataset.params``.
+    * ``train``: dataset, model and train sections without evaluation-only keys
+      (``dataset.report_by/report_columns/shape_key``, ``model.eval_batch_size``) and without
+      cosmetics (``train.progress/threads/checkpoint_every``). Also the checkpoint fingerprint.
+    * ``evaluate``: the train hash plus the evaluation-only keys.
+    * ``table``: the ``table`` section.
+    """
+    if stage not in STAGES:
+        raise ValueError(f"stage must be one of {STAGES}, got {stage!r}")
+    if stage == "prepare":
+        plain = to_plain(cfg, ["dataset"])["dataset"]
+        plain = {"loader": plain["loader"], "params": plain["params"]}
+    elif stage == "table":
+        plain = to_plain(cfg, ["table"])
+    else:
+        plain = to_plain(cfg, ("dataset", "model", "train"))
+        for section, keys in _COSMETIC.items():
+            for key in keys:
+                plain[section].pop(key, None)
+        if stage == "train":
+            for section, keys in _EVALUATION_ONLY.items():
+                for key in keys:
+                    plain[section].pop(key, None)
+    text = json.dumps(plain, sort_keys=True, default=str)
+    return hashlib.sha256(text.encode()).hexdigest()[:length]
+
+
+def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    """``{"a": {"b": 1}} -> {"a.b": 1}``; lists stay values (JSON text)."""
+    flat: dict[str, Any] = {}
+    for key, value in tree.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, Mapping) and value:
+            flat.update(flatten(value, prefix=f"{name}."))
+        elif isinstance(value, (list, tuple, Mapping)):
+            flat[name] = json.dumps(value)
+        else:
+            flat[name] = value
+    return flat
+
+
+def experiment_names() -> list[str]:
+    """The experiment files in ``conf/experiment`` (one per table)."""
+    return sorted(path.stem for path in (config_dir() / "experiment").glob("*.yaml"))
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One (dataset, model, seed) run of an experiment and where its outputs go."""
+
+    table: str
+    dataset: str
+    model: str
+    seed: int
+    config_hash: str  # train stage
+    evaluate_hash: str
+    prepare_hash: str
+    prepared: str
+    run_dir: str
+    eval_dir: str
+    real_data: bool
+
+    @property
+    def overrides(self) -> list[str]:
+        return [f"experiment={self.table}", f"dataset={self.dataset}", f"model={self.model}", f"train.seed={self.seed}"]
+
+
+def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
+    """Every run the table of ``experiment`` needs (datasets x models x seeds).
+
+    A ``model.seed_independent`` model (closed-form PCA) runs with the first seed only.
+
+    ``overrides`` are applied to every run (and so enter the hashes). The experiment's
+    ``table.name`` must equal its file name: the paths and the Snakemake targets rely on it.
+    """
+    base = compose_config([f"experiment={experiment}", *overrides])
+    if base.table.name != experiment:
+        raise ConfigError(f"experiment/{experiment}.yaml sets table.name={base.table.name!r}; it must be {experiment!r}")
+    specs = []
+    for dataset in base.table.datasets:
+        for model in base.table.models:
+            cfg = compose_config([f"experiment={experiment}", f"dataset={dataset}", f"model={model}", *overrides])
+            if cfg.dataset.name != dataset or cfg.model.name != model:
+                raise ConfigError(
+                    f"dataset/{dataset}.yaml or model/{model}.yaml sets another name "
+                    f"({cfg.dataset.name!r}, {cfg.model.name!r}); names must equal the file names"
+                )
+            seeds = list(base.table.seeds)[:1] if cfg.model.seed_independent else list(base.table.seeds)
+            for seed in seeds:
+                cfg.train.seed = int(seed)
+                specs.append(RunSpec(
+                    table=experiment, dataset=dataset, model=model, seed=int(seed), config_hash=config_hash(cfg),
+                    evaluate_hash=config_hash(cfg, "evaluate"), prepare_hash=config_hash(cfg, "prepare"),
+                    prepared=cfg.paths.prepared, run_dir=cfg.paths.run_dir, eval_dir=cfg.paths.eval_dir,
+                    real_data=bool(cfg.dataset.real_data),
+                ))
+    return specs

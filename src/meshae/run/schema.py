@@ -1,0 +1,134 @@
+"""Structured schemas of the Hydra configuration (``conf/``): every key and its type.
+
+Hydra merges each YAML file into the dataclass registered for it, so a misspelt key or a value
+of the wrong type fails at composition with the offending config path in the message (e.g.
+``full_key: train.epochs``). Groups and their schemas:
+
+* ``dataset/`` → :class:`DatasetConfig` (registry loader name + its params, hr, normalization).
+* ``model/`` → :class:`PCAConfig`, :class:`FCAEConfig` (a later model adds its own dataclass
+  here and a ``<model>_schema`` default in its YAML file).
+* ``train/`` → :class:`TrainConfig` (mirrors :class:`meshae.training.TrainSettings`).
+* ``tracking/`` → :class:`TrackingConfig` (MLflow).
+* ``experiment/`` → sets :class:`TableConfig` (one file per thesis table) and overrides others.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Dict, List, Optional
+
+from hydra.core.config_store import ConfigStore
+from omegaconf import II, MISSING
+
+__all__ = ["Config", "register_schemas", "MODEL_SCHEMAS"]
+
+
+@dataclass
+class NormalizationConfig:
+    """§8.2: meshes normalized into [-1, 1] keeping the aspect ratio before measuring RecErr."""
+
+    mode: str = "sequence"  # sequence | shape | none
+    method: str = "centered"  # centered | minmax
+
+
+@dataclass
+class DatasetConfig:
+    name: str = MISSING  # the config's name: paths, table columns
+    loader: str = MISSING  # name in meshae.datasets.registry
+    params: Dict[str, Any] = field(default_factory=dict)
+    latent_dim: int = 10  # hr the models use on this dataset (Table 8.1)
+    normalization: NormalizationConfig = field(default_factory=NormalizationConfig)
+    report_by: Optional[str] = None  # None: one column for the dataset; "sequence": one per sequence
+    report_columns: Dict[str, str] = field(default_factory=dict)  # sequence name -> column name
+    shape_key: Optional[List[str]] = None  # attributes that join components into one shape
+    real_data: bool = False  # read from files (shared folder or data/raw), not generated
+
+
+@dataclass
+class ModelConfig:
+    name: str = MISSING  # row of the tables, part of the paths
+    arch: str = MISSING  # name in meshae.models.MODEL_REGISTRY
+    latent_dim: int = II("dataset.latent_dim")
+    eval_batch_size: int = 64
+    seed_independent: bool = False  # result does not depend on the seed: tables run one seed
+
+
+@dataclass
+class PCAConfig(ModelConfig):
+    seed_independent: bool = True  # closed-form SVD fit
+
+
+@dataclass
+class FCAEConfig(ModelConfig):
+    hidden: List[int] = field(default_factory=lambda: [128])
+    activation: str = "elu"
+    dropout: float = 0.0
+
+
+MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig}
+
+
+@dataclass
+class TrainConfig:
+    epochs: int = 10
+    batch_size: int = 16
+    lr: float = 1e-3
+    weight_decay: float = 0.0
+    seed: int = 0
+    device: str = "auto"  # auto | cpu | cuda
+    checkpoint_every: int = 5
+    threads: int = 1
+    progress: bool = True
+
+
+@dataclass
+class TrackingConfig:
+    enabled: bool = True
+    uri: Optional[str] = None  # None: sqlite:///<paths.results>/mlflow.db
+    experiment: str = II("table.name")  # one MLflow experiment per thesis table
+    log_checkpoint: bool = True
+
+
+@dataclass
+class TableConfig:
+    name: str = "adhoc"  # = the experiment file's name
+    thesis_table: Optional[str] = None  # e.g. "8.5"
+    title: str = ""
+    datasets: List[str] = field(default_factory=list)
+    models: List[str] = field(default_factory=list)
+    seeds: List[int] = field(default_factory=lambda: [0, 1, 2])
+    columns: List[str] = field(default_factory=list)  # empty: the datasets' names
+    thesis_columns: Dict[str, Optional[str]] = field(default_factory=dict)
+    scale: float = 1.0  # errors are printed times this (the thesis prints SYN x100)
+    include_thesis_models: bool = True
+    notes: List[str] = field(default_factory=list)
+
+
+@dataclass
+class PathsConfig:
+    results: str = "results"
+    prepared: str = "${paths.results}/prepare/${dataset.name}"
+    run_dir: str = "${paths.results}/train/${table.name}/${dataset.name}/${model.name}/seed${train.seed}"
+    eval_dir: str = "${paths.results}/evaluate/${table.name}/${dataset.name}/${model.name}/seed${train.seed}"
+    tables: str = "${paths.results}/tables"
+
+
+@dataclass
+class Config:
+    dataset: DatasetConfig = MISSING
+    model: ModelConfig = MISSING
+    train: TrainConfig = field(default_factory=TrainConfig)
+    tracking: TrackingConfig = field(default_factory=TrackingConfig)
+    table: TableConfig = field(default_factory=TableConfig)
+    paths: PathsConfig = field(default_factory=PathsConfig)
+
+
+def register_schemas() -> None:
+    """Put the schemas into Hydra's ConfigStore (idempotent)."""
+    store = ConfigStore.instance()
+    store.store(name="meshae_schema", node=Config)
+    store.store(group="dataset", name="dataset_schema", node=DatasetConfig)
+    store.store(group="train", name="train_schema", node=TrainConfig)
+    store.store(group="tracking", name="tracking_schema", node=TrackingConfig)
+    for name, node in MODEL_SCHEMAS.items():
+        store.store(group="model", name=name, node=node)

@@ -1,0 +1,228 @@
+"""The pipeline steps as plain functions of a composed config (``DictConfig``):
+:func:`prepare_step` → :func:`train_step` → :func:`evaluate_step` → :func:`table_step`.
+
+Each reads and writes only the paths of ``cfg.paths`` (layout below), so Snakemake rules and
+the console scripts (:mod:`meshae.cli`) are thin wrappers around them::
+
+    <results>/prepare/<dataset>/index.json, <seq>.npz, <seq>.json      (prepare)
+    <results>/train/<table>/<dataset>/<model>/seed<k>/model.pt         (train: model bundle)
+                                                  .../config.yaml      (resolved config)
+                                                  .../run.json         (MLflow run id, hash, timing)
+                                                  .../resume/          (checkpoints while running)
+    <results>/evaluate/<table>/<dataset>/<model>/seed<k>/per_shape.csv (RecErr per test shape)
+                                                     .../summary.json  (mean/std/median per column)
+    <results>/tables/<table>.csv, <table>.md                           (table)
+    <results>/mlflow.db, <results>/mlartifacts/                        (MLflow store)
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import shutil
+import time
+from pathlib import Path
+from typing import Any, Sequence
+
+from omegaconf import DictConfig, OmegaConf
+
+from meshae.run.config import check_config, config_hash, flatten, to_plain
+from meshae.run.tracking import Tracker, default_tracking_uri
+from meshae.utils.atomic import atomic_write_text
+
+__all__ = ["prepare_step", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths"]
+
+log = logging.getLogger(__name__)
+_MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent")
+
+
+def make_tracker(cfg: DictConfig) -> Tracker:
+    """The MLflow tracker of ``cfg.tracking`` (default: SQLite under ``paths.results``)."""
+    uri = cfg.tracking.uri or default_tracking_uri(cfg.paths.results)
+    artifact_root = Path(cfg.paths.results) / "mlartifacts" if uri.startswith("sqlite:") else None
+    return Tracker(uri, cfg.tracking.experiment, artifact_root=artifact_root, enabled=cfg.tracking.enabled)
+
+
+def _load_normalized(cfg: DictConfig):
+    from meshae.datasets.contract import load_collection
+    from meshae.studies.reconstruction import normalize_sequences
+
+    sequences = load_collection(cfg.paths.prepared)
+    return normalize_sequences(sequences, mode=cfg.dataset.normalization.mode, method=cfg.dataset.normalization.method)
+
+
+def _write_json(path: Path, payload: dict[str, Any]) -> Path:
+    return atomic_write_text(path, json.dumps(payload, indent=1, sort_keys=True) + "\n")
+
+
+def prepare_step(cfg: DictConfig) -> Path:
+    """Load or generate ``cfg.dataset`` and write it as a collection to ``paths.prepared``."""
+    from meshae.datasets.registry import prepare_dataset
+
+    check_config(cfg)
+    params = OmegaConf.to_container(cfg.dataset.params, resolve=True)
+    out_dir = prepare_dataset(cfg.dataset.loader, cfg.paths.prepared, **params)
+    log.info("prepared %s in %s", cfg.dataset.name, out_dir)
+    return Path(out_dir) / "index.json"
+
+
+def train_step(cfg: DictConfig) -> Path:
+    """Fit ``cfg.model`` on the training split of the prepared dataset; log the run to MLflow.
+
+    Writes ``model.pt``, ``config.yaml`` and ``run.json`` into ``paths.run_dir``. An interrupted
+    run with the same config resumes from ``run_dir/resume`` (and continues its MLflow run).
+    """
+    from meshae.models import build_model
+    from meshae.studies.reconstruction import fit_models
+    from meshae.training import TrainSettings, TrainingDivergedError
+    from meshae.training.bundle import save_model_bundle
+
+    check_config(cfg)
+    run_dir = Path(cfg.paths.run_dir)
+    resume_dir = run_dir / "resume"
+    fingerprint = config_hash(cfg)
+    resolved = to_plain(cfg)
+    settings = TrainSettings(**resolved["train"])
+    model_params = {key: value for key, value in resolved["model"].items() if key not in _MODEL_KEYS}
+    sequences = _load_normalized(cfg)
+
+    tracker = make_tracker(cfg)
+    run_id_file = resume_dir / f"mlflow-run-{fingerprint}.txt"
+    resumed_id = run_id_file.read_text().strip() if run_id_file.exists() else None
+    tags = {"table": cfg.table.name, "dataset": cfg.dataset.name, "model": cfg.model.name,
+            "seed": str(cfg.train.seed), "config_hash": fingerprint}
+    run_id = tracker.start(f"{cfg.model.name}-{cfg.dataset.name}-seed{cfg.train.seed}", tags=tags, run_id=resumed_id)
+    if run_id is not None:
+        atomic_write_text(run_id_file, run_id)
+    tracker.log_params(flatten(resolved))
+
+    def build(sequence):
+        return build_model(cfg.model.arch, sequence.n_vertices, cfg.model.latent_dim, **model_params)
+
+    started = time.perf_counter()
+    try:
+        models, histories = fit_models(
+            sequences, build, settings, checkpoint_dir=resume_dir, fingerprint=fingerprint,
+            callbacks_for=lambda name: [tracker.epoch_logger(prefix=name)],
+        )
+    except (TrainingDivergedError, KeyboardInterrupt):
+        tracker.end("FAILED" if run_id else "FAILED")
+        raise
+    seconds = time.perf_counter() - started
+
+    bundle = save_model_bundle(run_dir / "model.pt", models, info={"config_hash": fingerprint})
+    config_path = atomic_write_text(run_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.create(resolved)))
+    final = {f"final_train_loss/{name}": history[-1]["train_loss"] for name, history in histories.items()}
+    final["train_seconds"] = seconds
+    final["parameters"] = sum(p.numel() for model in models.values() for p in model.parameters())
+    tracker.log_metrics(final, step=settings.epochs)
+    if cfg.tracking.log_checkpoint:
+        tracker.log_artifact(bundle)
+    tracker.log_artifact(config_path)
+    tracker.end()
+    info = {"run_id": run_id, "tracking_uri": tracker.uri if tracker.enabled else None,
+            "experiment": cfg.tracking.experiment, "config_hash": fingerprint, "train_seconds": seconds,
+            "final_train_loss": {name: history[-1]["train_loss"] for name, history in histories.items()}}
+    out = _write_json(run_dir / "run.json", info)
+    shutil.rmtree(resume_dir, ignore_errors=True)
+    log.info("trained %s on %s (seed %d) in %.1f s -> %s", cfg.model.name, cfg.dataset.name, cfg.train.seed, seconds, run_dir)
+    return out
+
+
+def evaluate_step(cfg: DictConfig) -> Path:
+    """Reconstruct the test split, RecErr (eq. (8.1)) per shape and its summary (§8.2).
+
+    Writes ``per_shape.csv`` and ``summary.json`` into ``paths.eval_dir`` and logs the summary
+    metrics and both files to the training run in MLflow.
+    """
+    import numpy as np
+
+    from meshae.studies.reconstruction import per_shape_errors, summarize
+    from meshae.training.bundle import load_model_bundle
+    from meshae.training.loop import resolve_device
+
+    import torch
+
+    check_config(cfg)
+    if cfg.train.threads > 0:
+        torch.set_num_threads(cfg.train.threads)
+    run_dir, eval_dir = Path(cfg.paths.run_dir), Path(cfg.paths.eval_dir)
+    run_info = json.loads((run_dir / "run.json").read_text()) if (run_dir / "run.json").exists() else {}
+    fingerprint = config_hash(cfg, "train")
+    if run_info.get("config_hash") not in (None, fingerprint):
+        raise ValueError(f"{run_dir}: trained with config {run_info['config_hash']}, evaluating with {fingerprint}; retrain first")
+    device = resolve_device(cfg.train.device)
+    models = load_model_bundle(run_dir / "model.pt", device=device)
+    sequences = _load_normalized(cfg)
+    shape_key = list(cfg.dataset.shape_key) if cfg.dataset.shape_key else None
+    per_shape = per_shape_errors(models, sequences, shape_key=shape_key, device=str(device))
+    if cfg.dataset.report_by == "sequence":
+        columns = dict(cfg.dataset.report_columns)
+        per_shape["column"] = [columns.get(name, name) for name in per_shape["sequence"]]
+        groups = summarize(per_shape, by="column")
+    else:
+        per_shape["column"] = cfg.dataset.name
+        groups = summarize(per_shape, dataset=cfg.dataset.name)
+    csv_path = eval_dir / "per_shape.csv"
+    atomic_write_text(csv_path, per_shape.to_csv(index=False))
+    summary = {"table": cfg.table.name, "dataset": cfg.dataset.name, "model": cfg.model.name,
+               "seed": int(cfg.train.seed), "config_hash": fingerprint, "evaluate_hash": config_hash(cfg, "evaluate"),
+               "groups": groups,
+               "run_id": run_info.get("run_id"), "overall_mean": float(np.mean(per_shape["rec_err"]))}
+    tracker = make_tracker(cfg)
+    if tracker.enabled:
+        summary["run_id"] = tracker.start(f"{cfg.model.name}-{cfg.dataset.name}-seed{cfg.train.seed}",
+                                          tags={"table": cfg.table.name, "config_hash": fingerprint},
+                                          run_id=run_info.get("run_id"))
+        metrics = {}
+        for column, stats in groups.items():
+            metrics.update({f"rec_err_{stat}/{column}": stats[stat] for stat in ("mean", "std", "median")})
+        metrics["rec_err_mean"] = summary["overall_mean"]
+        tracker.log_metrics(metrics)
+    out = _write_json(eval_dir / "summary.json", summary)
+    if tracker.enabled:
+        tracker.log_artifact(csv_path, "evaluation")
+        tracker.log_artifact(out, "evaluation")
+        tracker.end()
+    log.info("evaluated %s on %s (seed %d): %s", cfg.model.name, cfg.dataset.name, cfg.train.seed,
+             {k: round(v["mean"], 6) for k, v in groups.items()})
+    return out
+
+
+def summary_paths(cfg: DictConfig, overrides: Sequence[str] = ()) -> list[Path]:
+    """``summary.json`` of every run of ``cfg.table`` (:func:`meshae.run.config.run_plan`)."""
+    from meshae.run.config import run_plan
+
+    return [Path(spec.eval_dir) / "summary.json" for spec in run_plan(cfg.table.name, overrides)]
+
+
+def table_step(cfg: DictConfig, summaries: Sequence[str | Path] | None = None, overrides: Sequence[str] = ()) -> Path:
+    """Assemble ``<paths.tables>/<table>.csv`` and ``.md`` from the runs' ``summary.json``.
+
+    ``summaries`` default to those of the table's run plan composed with ``overrides``
+    (the command line's, minus the experiment choice).
+    """
+    from meshae.studies.tables import assemble_table, write_table
+
+    check_config(cfg)
+    files = [Path(p) for p in (summaries if summaries is not None else summary_paths(cfg, overrides))]
+    missing = [str(p) for p in files if not p.exists()]
+    if missing:
+        raise FileNotFoundError(f"table {cfg.table.name}: evaluations missing: {missing[:5]}{' ...' if len(missing) > 5 else ''}")
+    records = [json.loads(p.read_text()) for p in files]
+    columns = list(cfg.table.columns) or list(cfg.table.datasets)
+    thesis_columns = dict(cfg.table.thesis_columns)
+    if cfg.table.thesis_table is None:
+        thesis_columns = {column: None for column in columns}
+    frame = assemble_table(
+        records, table=cfg.table.thesis_table or "", columns=columns, models=list(cfg.table.models),
+        thesis_columns=thesis_columns, scale=cfg.table.scale, include_thesis_models=cfg.table.include_thesis_models,
+    )
+    seeds = {model: sorted({r["seed"] for r in records if r["model"] == model}) for model in cfg.table.models}
+    notes = list(cfg.table.notes) + [
+        f"seeds per model: {seeds} (a seed-independent model, e.g. the closed-form PCA, runs once: std 0 by construction)",
+        f"runs: {len(records)}; MLflow experiment: {cfg.tracking.experiment}",
+    ]
+    _, md_path = write_table(frame, cfg.paths.tables, cfg.table.name, title=cfg.table.title, notes=notes)
+    log.info("wrote %s", md_path)
+    return md_path

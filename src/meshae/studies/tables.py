@@ -1,0 +1,124 @@
+"""Thesis-style result tables: rows = models, columns = datasets (or settings), cells
+"mean ± std over seeds" of the per-run mean RecErr, each beside the thesis's own number.
+
+The thesis's numbers live in one data file, ``thesis_numbers.csv`` beside this module (columns
+``table, section, setting, model, metric, value, std, median, scale, note``; ``scale`` says the
+printed value is the error times that factor, e.g. 100 for Table 8.5). Models the thesis
+reports but this run did not train appear as rows with "not run"; models without a thesis
+number (PCA, the FC-AE) show "–" in the thesis column.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+import pandas as pd
+
+from meshae.utils.atomic import atomic_write_text
+
+__all__ = ["load_thesis_numbers", "thesis_cell", "format_cell", "assemble_table", "write_table", "MODEL_LABELS"]
+
+DASH = "–"
+NOT_RUN = "not run"
+
+MODEL_LABELS = {
+    "pca": "PCA", "fc_ae": "FC-AE", "coma": "CoMA", "neural3dmm": "Neural3DMM",
+    "subdivnet": "SubdivNet", "meshconv": "MeshConv", "spatial_cosma": "Spatial CoSMA",
+    "spectral_cosma": "Spectral CoSMA", "spatial_cosma_rl3": "Spatial CoSMA rl=3",
+    "spectral_cosma_rl3": "Spectral CoSMA rl=3", "cclb_ae": "CCLB-AE",
+}
+
+
+def load_thesis_numbers() -> pd.DataFrame:
+    """All numbers transcribed from the thesis, one row per (table, setting, model, metric)."""
+    with resources.files("meshae.studies").joinpath("thesis_numbers.csv").open() as handle:
+        # value/std as text: the cells show the digits exactly as the thesis prints them ("1.0")
+        numbers = pd.read_csv(handle, dtype={"table": str, "section": str, "value": str, "std": str, "median": str})
+    duplicated = numbers.duplicated(["table", "setting", "model", "metric"])
+    if duplicated.any():
+        raise ValueError(f"thesis_numbers.csv repeats entries: {numbers[duplicated].to_dict('records')}")
+    return numbers
+
+
+def format_cell(mean: float, std: float | None, digits: int = 3) -> str:
+    """``"mean ± std"`` with ``digits`` significant digits (std with two)."""
+    if std is None or not np.isfinite(std):
+        return f"{mean:.{digits}g}"
+    return f"{mean:.{digits}g} ± {std:.2g}"
+
+
+def thesis_cell(numbers: pd.DataFrame, table: str, setting: str | None, model: str, metric: str = "rec_err") -> str:
+    """The thesis's ``value ± std`` as printed there, or "–" where it has none."""
+    if setting is None:
+        return DASH
+    hit = numbers[(numbers["table"] == table) & (numbers["setting"] == setting)
+                  & (numbers["model"] == model) & (numbers["metric"] == metric)]
+    if hit.empty:
+        return DASH
+    row = hit.iloc[0]
+    return row["value"] if pd.isna(row["std"]) else f"{row['value']} ± {row['std']}"
+
+
+def assemble_table(
+    summaries: Sequence[Mapping],
+    table: str,
+    columns: Sequence[str],
+    models: Sequence[str],
+    thesis_columns: Mapping[str, str | None] | None = None,
+    scale: float = 1.0,
+    include_thesis_models: bool = True,
+    numbers: pd.DataFrame | None = None,
+) -> pd.DataFrame:
+    """The table as a DataFrame (index = model labels), cells as strings.
+
+    Args:
+        summaries: one per run, ``{"model", "seed", "groups": {column: {"mean", ...}}}``
+            (the ``summary.json`` that :func:`meshae.run.evaluate` writes).
+        table: thesis table id, e.g. ``"8.5"`` (selects the thesis numbers).
+        columns: report groups to show, in order (e.g. ``["horse", "camel", "elephant"]``).
+        models: our models, in row order.
+        thesis_columns: our column → the thesis's setting name (identity by default; None = no
+            thesis counterpart).
+        scale: multiply our errors by this before printing (the thesis prints SYN ×100).
+        include_thesis_models: add rows for models the thesis reports in this table that we did
+            not run.
+    """
+    numbers = load_thesis_numbers() if numbers is None else numbers
+    thesis_columns = dict(thesis_columns or {})
+    setting_of = {column: thesis_columns.get(column, column) for column in columns}
+    rows = list(models)
+    if include_thesis_models:
+        settings = {s for s in setting_of.values() if s is not None}
+        reported = numbers[(numbers["table"] == table) & numbers["setting"].isin(settings)]["model"]
+        rows += [m for m in dict.fromkeys(reported) if m not in rows]
+    records = []
+    for model in rows:
+        record: dict[str, str | int] = {"model": MODEL_LABELS.get(model, model)}
+        runs = [s for s in summaries if s["model"] == model]
+        record["seeds"] = len({s["seed"] for s in runs})
+        for column in columns:
+            values = [float(s["groups"][column]["mean"]) * scale for s in runs if column in s.get("groups", {})]
+            if model not in models:
+                record[column] = NOT_RUN
+            elif not values:
+                record[column] = DASH
+            else:
+                record[column] = format_cell(float(np.mean(values)), float(np.std(values)) if len(values) > 1 else None)
+            record[f"{column} (thesis)"] = thesis_cell(numbers, table, setting_of[column], model)
+        records.append(record)
+    return pd.DataFrame.from_records(records).set_index("model")
+
+
+def write_table(
+    frame: pd.DataFrame, out_dir: str | Path, name: str, title: str = "", notes: Sequence[str] = ()
+) -> tuple[Path, Path]:
+    """Write ``<out_dir>/<name>.csv`` and ``<out_dir>/<name>.md`` atomically."""
+    out_dir = Path(out_dir)
+    csv_path = atomic_write_text(out_dir / f"{name}.csv", frame.to_csv())
+    lines = [f"# {title or name}", "", frame.to_markdown(), ""]
+    lines += [f"- {note}" for note in notes]
+    md_path = atomic_write_text(out_dir / f"{name}.md", "\n".join(lines).rstrip() + "\n")
+    return csv_path, md_path

@@ -69,3 +69,35 @@ def test_scape_71_meshes_10_test(tmp_path):
     assert load_scape(tmp_path, seed=1)[0].split != s.split
     with pytest.raises(FileNotFoundError, match="data/raw/scape"):
         load_scape(tmp_path / "nowhere")
+
+
+def test_align_about_vertical_undoes_known_rotations():
+    from meshae.datasets.humans import align_about_vertical
+
+    vertices, _ = grid_mesh(4, 3, seed=2)
+    angles = np.radians([0.0, 30.0, -100.0, 170.0])
+    c, s = np.cos(angles)[:, None], np.sin(angles)[:, None]
+    frames = np.repeat(vertices[None], 4, axis=0)
+    # rotation about y through the centroid: z' = z c - x s, x' = z s + x c
+    centred = frames - vertices.mean(0)
+    rotated = centred.copy()
+    rotated[..., 2] = centred[..., 2] * c - centred[..., 0] * s
+    rotated[..., 0] = centred[..., 2] * s + centred[..., 0] * c
+    rotated += vertices.mean(0) + np.array([[[0.0, 0.0, 0.0]], [[1.0, 2.0, 3.0]], [[0.0, 0.0, 0.0]], [[-4.0, 0.0, 1.0]]])
+    aligned, found = align_about_vertical(rotated, 0, vertical_axis=1)
+    np.testing.assert_allclose(np.degrees(found), [0.0, -30.0, 100.0, -170.0], atol=1e-9)
+    np.testing.assert_allclose(aligned - aligned.mean(1, keepdims=True), np.repeat((vertices - vertices.mean(0))[None], 4, 0), atol=1e-9)
+    np.testing.assert_allclose(aligned.mean(1), rotated.mean(1))  # centroids kept
+
+
+def test_faust_alignment_is_applied_and_recorded(tmp_path):
+    vertices, faces = grid_mesh(3, 3, seed=4)
+    turned = vertices[:, [2, 1, 0]] * [1, 1, -1]  # 90 degrees about y (about the origin)
+    for i in range(10):
+        write_ply_binary(tmp_path / f"tr_reg_{i:03d}.ply", vertices if i % 2 == 0 else turned, faces)
+    (s,) = load_faust(tmp_path)
+    np.testing.assert_allclose(np.abs(s.attributes["facing_rotation_deg"]), [0.0, 90.0] * 5, atol=1e-4)
+    centred = s.vertices - s.vertices.mean(1, keepdims=True)
+    np.testing.assert_allclose(centred, np.repeat(centred[:1], 10, 0), atol=1e-5)
+    (raw,) = load_faust(tmp_path, align_facing=False)
+    assert raw.attributes["facing_rotation_deg"] == [0.0] * 10 and not raw.info["rotated_to_common_facing"]

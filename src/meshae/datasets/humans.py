@@ -12,14 +12,20 @@
   ``(8, 9)``, likewise our choice).
 
 The thesis also rotates the meshes about the vertical axis so that all individuals face the
-same direction; that alignment is not part of loading (no rotation is applied here).
+same direction. With ``align_facing=True`` (default for FAUST) every registration is rotated
+about the vertical axis (``vertical_axis``, FAUST: ``y``) through its centroid by the angle that
+best aligns it, in the least-squares sense, with the first registration: the registrations are
+in 1-to-1 correspondence, so the angle has the closed form of a 2-D Procrustes problem
+(:func:`align_about_vertical`). The angles are kept in the attribute ``facing_rotation_deg``.
 FAUST's license forbids redistribution: the files must be obtained from the MPI and put under
 ``data/raw/faust/``.
 
 **SCAPE** [ASK+05]: 71 meshes ``mesh000.ply`` ... ``mesh070.ply`` of one individual (12,499
 vertices, one connectivity), in ``root`` or ``root/meshes``. For the "unknown poses"
 experiment the thesis adds ten SCAPE shapes to the test set: ``n_test = 10`` meshes drawn with
-``numpy.random.default_rng(seed)`` (which ten is not stated in the thesis).
+``numpy.random.default_rng(seed)`` (which ten is not stated in the thesis). ``align_facing``
+defaults to ``False`` for SCAPE (one individual from one scanner; its up axis is not verified
+here).
 """
 
 from __future__ import annotations
@@ -51,6 +57,32 @@ def _numbered_files(folders: Sequence[Path], pattern: re.Pattern) -> tuple[Path 
     return None, []
 
 
+def align_about_vertical(
+    frames: np.ndarray, reference: int = 0, vertical_axis: int = 1
+) -> tuple[np.ndarray, np.ndarray]:
+    """Rotate frames ``(T, n, 3)`` about the vertical axis through their centroids to face like
+    frame ``reference``; return the rotated frames and the angles (radians, ``(T,)``).
+
+    For centred frames ``a`` and reference ``b`` with in-plane coordinates ``(p, q)`` (the two
+    axes other than ``vertical_axis``, cyclic order), the rotation ``p' = p cos t - q sin t``,
+    ``q' = p sin t + q cos t`` maximising ``sum <b, R a>`` has
+    ``t = atan2(sum b_q a_p - b_p a_q, sum b_p a_p + b_q a_q)`` (2-D Procrustes).
+    """
+    frames = np.asarray(frames, dtype=np.float64)
+    i, j = (vertical_axis + 1) % 3, (vertical_axis + 2) % 3
+    centre = frames.mean(axis=1, keepdims=True)
+    a = frames - centre
+    b = a[reference]
+    sin_part = (b[None, :, j] * a[..., i] - b[None, :, i] * a[..., j]).sum(1)
+    cos_part = (b[None, :, i] * a[..., i] + b[None, :, j] * a[..., j]).sum(1)
+    angle = np.arctan2(sin_part, cos_part)
+    c, s = np.cos(angle)[:, None], np.sin(angle)[:, None]
+    rotated = a.copy()
+    rotated[..., i] = a[..., i] * c - a[..., j] * s
+    rotated[..., j] = a[..., i] * s + a[..., j] * c
+    return rotated + centre, angle
+
+
 def faust_folders(root: str | Path) -> list[Path]:
     """The folders searched for ``tr_reg_XXX.ply``, in order."""
     root = Path(root)
@@ -62,6 +94,8 @@ def load_faust(
     protocol: str = "unknown_individuals",
     test_subjects: Sequence[int] = (8, 9),
     test_poses: Sequence[int] = (8, 9),
+    align_facing: bool = True,
+    vertical_axis: int = 1,
 ) -> list[MeshSequence]:
     """FAUST registrations as one :class:`MeshSequence` ``"faust"`` with a §7.1.2 split.
 
@@ -81,17 +115,24 @@ def load_faust(
         )
     ids = np.array([i for i, _ in found])
     faces, frames = read_sequence([p for _, p in found])
+    angles = np.zeros(len(frames))
+    if align_facing:
+        frames, angles = align_about_vertical(frames, 0, vertical_axis)
     subject, pose = ids // FAUST_POSES_PER_SUBJECT, ids % FAUST_POSES_PER_SUBJECT
     is_test = np.isin(subject, test_subjects) if protocol == "unknown_individuals" else np.isin(pose, test_poses)
     return [
         MeshSequence(
             name="faust", faces=faces, vertices=frames, split=np.where(is_test, "test", "train").tolist(),
             frame_labels=[p.stem for _, p in found],
-            attributes={"subject": subject.tolist(), "pose": pose.tolist(), "registration": ids.tolist()},
+            attributes={
+                "subject": subject.tolist(), "pose": pose.tolist(), "registration": ids.tolist(),
+                "facing_rotation_deg": np.degrees(angles).tolist(),
+            },
             source=str(folder), units="m",
             info={
                 "dataset": "faust", "protocol": protocol, "test_subjects": list(map(int, test_subjects)),
-                "test_poses": list(map(int, test_poses)), "rotated_to_common_facing": False,
+                "test_poses": list(map(int, test_poses)), "rotated_to_common_facing": align_facing,
+                "vertical_axis": vertical_axis,
             },
         )
     ]
@@ -102,7 +143,9 @@ def scape_folders(root: str | Path) -> list[Path]:
     return [root, root / "meshes"]
 
 
-def load_scape(root: str | Path, n_test: int = 10, seed: int = 0) -> list[MeshSequence]:
+def load_scape(
+    root: str | Path, n_test: int = 10, seed: int = 0, align_facing: bool = False, vertical_axis: int = 1
+) -> list[MeshSequence]:
     """SCAPE meshes ``meshXXX.ply`` as one :class:`MeshSequence` ``"scape"``.
 
     ``n_test`` meshes (default 10, §7.1.2) are drawn as test with ``default_rng(seed)``.
@@ -119,12 +162,17 @@ def load_scape(root: str | Path, n_test: int = 10, seed: int = 0) -> list[MeshSe
     if not 0 <= n_test <= len(found):
         raise ValueError(f"n_test must lie in [0, {len(found)}], got {n_test}")
     faces, frames = read_sequence([p for _, p in found])
+    angles = np.zeros(len(frames))
+    if align_facing:
+        frames, angles = align_about_vertical(frames, 0, vertical_axis)
     split = random_split(len(found), n_test / len(found), seed)
     ids = [i for i, _ in found]
     return [
         MeshSequence(
             name="scape", faces=faces, vertices=frames, split=split, frame_labels=[p.stem for _, p in found],
-            attributes={"mesh_id": ids}, source=str(folder), units="unknown",
-            info={"dataset": "scape", "n_test": n_test, "seed": seed, "rotated_to_common_facing": False},
+            attributes={"mesh_id": ids, "facing_rotation_deg": np.degrees(angles).tolist()},
+            source=str(folder), units="unknown",
+            info={"dataset": "scape", "n_test": n_test, "seed": seed, "rotated_to_common_facing": align_facing,
+                  "vertical_axis": vertical_axis},
         )
     ]

@@ -13,9 +13,9 @@ from meshae.geometry.topology import boundary_loops, nonmanifold_edges
 
 @pytest.fixture(scope="module")
 def beams():
-    start = time.perf_counter()
+    start = time.process_time()
     sequences = make_beams()
-    return sequences, time.perf_counter() - start
+    return sequences, time.process_time() - start
 
 
 def _end_ring(component):

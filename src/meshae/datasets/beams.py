@@ -52,7 +52,8 @@ hinge of width ``1.5 b`` at ``x_h`` and rotates sideways (in ``x``-``y``, outwar
 component: ``side``) beyond it by ``theta(t) = theta_max u(t) / u_max``, where
 ``theta_max = arccos(1 - u_max / (L - x_h))`` is the angle whose rigid rotation shortens the beam
 by ``u_max`` (so the end is crushed by ``u_max`` at the last step, and the rotation grows
-smoothly from ``t = 0``, unlike the ``sqrt``-like onset of ``arccos(1 - u / (L - x_h))``). The section turns with the centreline
+smoothly from ``t = 0``, unlike the ``sqrt``-like onset of ``arccos(1 - u / (L - x_h))``).
+The section turns with the centreline
 ``c(X) = int_0^X (cos phi, sin phi)``, ``phi = side * theta * G(X)`` (``G`` the smoothstep across
 the hinge), and the walls kink at the hinge by ``0.2 a b (theta / (pi/2)) bump(X) phi`` along
 the rotated normal. The impacted end moves sideways by about ``(L - x_h) sin theta``, while
@@ -73,6 +74,7 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from scipy.integrate import cumulative_trapezoid
 
 from meshae.datasets.contract import MeshSequence
 from meshae.datasets.folder import n_train_frames
@@ -246,15 +248,19 @@ def deform_component(
     fine = np.linspace(0.0, length, n_fine)
     turn = _smoothstep((fine - (x_hinge - width / 2)) / width)
     angle_fine = component.side * theta[:, None] * turn[None, :]  # (T, n_fine)
-    step = np.diff(fine)[None, :]
-    # Centreline c(X) = int (cos phi, sin phi): x written as X + int (cos phi - 1) so t = 0 is exact.
-    cx = np.concatenate([np.zeros((n_timesteps, 1)), np.cumsum(0.5 * step * (np.cos(angle_fine[:, 1:]) - 1 + np.cos(angle_fine[:, :-1]) - 1), axis=1)], axis=1)
-    cy = np.concatenate([np.zeros((n_timesteps, 1)), np.cumsum(0.5 * step * (np.sin(angle_fine[:, 1:]) + np.sin(angle_fine[:, :-1])), axis=1)], axis=1)
-    cx = np.stack([np.interp(axial, fine, row) for row in cx]) + axial[None, :]  # one interp per frame
-    cy = np.stack([np.interp(axial, fine, row) for row in cy])
+    # Centreline c(X) = int_0^X (cos phi, sin phi); x as X + int (cos phi - 1) so t = 0 is exact.
+    cx_fine = cumulative_trapezoid(np.cos(angle_fine) - 1.0, fine, axis=1, initial=0.0)
+    cy_fine = cumulative_trapezoid(np.sin(angle_fine), fine, axis=1, initial=0.0)
+    # linear interpolation of the uniform fine grid at the vertices' X, all frames at once
+    position = axial / length * (n_fine - 1)
+    left = np.minimum(np.floor(position).astype(np.int64), n_fine - 2)
+    weight = (position - left)[None, :]
+    cx = axial[None, :] + (1 - weight) * cx_fine[:, left] + weight * cx_fine[:, left + 1]
+    cy = (1 - weight) * cy_fine[:, left] + weight * cy_fine[:, left + 1]
     g = _smoothstep((axial - (x_hinge - width / 2)) / width)
     angle = component.side * theta[:, None] * g[None, :]  # (T, n)
-    kink = HINGE_KINK * sim["imperfection"] * b * (theta[:, None] / (np.pi / 2)) * (4.0 * g * (1.0 - g))[None, :] * phase[None, :]
+    bump = 4.0 * g * (1.0 - g)
+    kink = HINGE_KINK * sim["imperfection"] * b * (theta[:, None] / (np.pi / 2)) * (bump * phase)[None, :]
     ny, nz = normal[:, 0][None, :], normal[:, 1][None, :]
     y_local = y[None, :] + kink * ny
     z_local = z[None, :] + kink * nz

@@ -82,8 +82,9 @@ def mesh_files(folder: Path) -> list[Path]:
     return sorted(files, key=lambda p: natural_key(p.name))
 
 
-def _group_name(files: list[Path], used: set[str]) -> str:
-    stem = re.sub(r"[-_.]*\d+$", "", files[0].stem) or files[0].stem
+def _group_name(files: list[Path], used: set[str], fallback: str) -> str:
+    """The first file's stem without its frame number (``horse-gallop-01`` -> ``horse-gallop``)."""
+    stem = re.sub(r"[-_.]*\d+$", "", files[0].stem) or fallback
     base = safe_name(stem)
     name, k = base, 1
     while name in used:
@@ -128,7 +129,7 @@ def load_folder(
         for group in members:
             group_files = [files[i] for i in group]
             frames = np.stack([meshes[i].vertices for i in group])
-            groups.append((_group_name(group_files, used), meshes[group[0]].faces, frames, group_files))
+            groups.append((_group_name(group_files, used, root.name), meshes[group[0]].faces, frames, group_files))
     else:
         subfolders = sorted((p for p in root.iterdir() if p.is_dir()), key=lambda p: natural_key(p.name))
         for sub in subfolders:

@@ -11,7 +11,8 @@ Which library reads which format, and why:
 
 * **PLY, STL** — ``trimesh`` (``process=False, maintain_order=True``: no merging, no
   reordering). PLY polygons are re-fanned from the face lists trimesh keeps in its raw data,
-  because trimesh's own triangle order differs between all-quad and mixed files. STL stores three separate corners per facet and no shared vertices, so the
+  because trimesh's own triangle order differs between all-quad and mixed files. STL stores
+  three separate corners per facet and no shared vertices, so the
   corners are merged here when they coincide exactly, numbered in order of first appearance
   (without this an STL "mesh" has no connectivity at all).
 * **OBJ** — a small numpy reader in this module. trimesh keeps the order of plain OBJ files

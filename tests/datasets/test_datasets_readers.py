@@ -128,3 +128,14 @@ def test_read_sequence_stacks_frames_and_names_a_frame_with_other_connectivity(t
     write_obj(tmp_path / "f1.obj", vertices, faces)
     with pytest.raises(MeshDataError, match=r"f2\.obj: frame has 13 vertices but the first frame f0\.obj has 12"):
         read_sequence(paths)
+
+
+def test_off_variants_comments_counts_on_header_line_and_face_colours(tmp_path):
+    path = tmp_path / "variant.off"
+    path.write_text(
+        "OFF 4 2 0\n# a comment line\n0 0 0\n1 0 0  # trailing comment\n1 1 0\n0 1 0\n"
+        "3 0 1 2 255 0 0\n3 0 2 3 0 255 0\n"
+    )
+    mesh = read_mesh(path)
+    assert mesh.faces.tolist() == [[0, 1, 2], [0, 2, 3]]
+    np.testing.assert_array_equal(mesh.vertices[2], [1, 1, 0])

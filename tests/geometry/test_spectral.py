@@ -51,6 +51,10 @@ def test_sphere_coordinates_live_in_the_first_four_eigenvectors(sphere, sphere_b
     # coefficients of a function in the span are recovered exactly
     weights = np.random.default_rng(0).standard_normal((basis.k, 2))
     assert np.allclose(spectral.project(basis, basis.evecs @ weights), weights)
+    assert np.allclose(spectral.project(basis, basis.evecs @ weights, inner_product="euclidean"), weights)
+    # outside the span the two pseudo-inverses differ, but both reconstruct x, y, z
+    euclidean = spectral.project(basis, sphere.vertices, k=4, inner_product="euclidean")
+    assert np.abs(spectral.reconstruct(basis, euclidean) - sphere.vertices).max() < 1e-2
 
 
 def test_dense_and_sparse_solvers_agree(monkeypatch):
@@ -113,6 +117,19 @@ def test_bad_requests(sphere):
     basis = spectral.spectral_basis(unit_sphere(1), None, 4, cache=False)
     with pytest.raises(ValueError, match="rows"):
         spectral.project(basis, np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="inner_product"):
+        spectral.project(basis, np.zeros((42, 3)), inner_product="l1")
     with pytest.raises(ValueError):
         basis.truncate(5)
     assert basis.truncate(2).evecs.shape == (42, 2)
+
+
+@pytest.mark.shared_data
+def test_semiregular_frame_with_zero_area_faces(shared_data):
+    from geometry_meshes import load_npz_frame
+
+    mesh = load_npz_frame(shared_data / "gallop/semiregular/elephant_gallop_r4.npz")  # 16 zero-area faces
+    basis = spectral.spectral_basis(mesh, None, 8, cache=False)
+    assert np.all(np.isfinite(basis.evecs)) and abs(basis.evals[0]) < 1e-8 and basis.evals[1] > 0
+    gram = basis.evecs.T @ (basis.mass[:, None] * basis.evecs)
+    assert np.abs(gram - np.eye(8)).max() < 1e-8

@@ -21,6 +21,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from meshae.errors import MeshDataError
+from meshae.geometry.checks import face_areas
 
 __all__ = [
     "NormalizationParams",
@@ -107,9 +108,8 @@ def normalize_to_unit_cube(
 def vertex_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
     """Barycentric vertex areas (one third of each incident face's area), ``(..., n)``."""
     vertices = np.asarray(vertices, dtype=np.float64)
-    corners = vertices[..., faces, :]
-    cross = np.cross(corners[..., 1, :] - corners[..., 0, :], corners[..., 2, :] - corners[..., 0, :])
-    face_area = 0.5 * np.linalg.norm(cross, axis=-1)  # (..., m)
+    faces = np.asarray(faces, dtype=np.int64)
+    face_area = face_areas(vertices, faces)  # (..., m)
     n, m = vertices.shape[-2], faces.shape[0]
     incidence = sp.csr_matrix(
         (np.full(3 * m, 1.0 / 3.0), (faces.reshape(-1), np.repeat(np.arange(m), 3))), shape=(n, m)

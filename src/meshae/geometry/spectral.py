@@ -5,7 +5,8 @@ smallest eigenvalues with ``scipy.sparse.linalg.eigsh`` in shift-invert mode aro
 slightly negative shift (``L - sigma M`` is then positive definite even though L is
 singular, so the factorization exists for meshes with several components, i.e. several
 zero eigenvalues). Eigenvectors are returned M-orthonormal (``Phi^T M Phi = I``), which
-makes the pseudo-inverse of eq. (2.8) ``Phi^dagger = Phi^T M``: :func:`project` and
+makes ``Phi^dagger = Phi^T M`` a left inverse for eq. (2.8) (the pseudo-inverse in the
+area-weighted inner product; the Euclidean one is an option): :func:`project` and
 :func:`reconstruct`.
 
 Results are cached on disk keyed by the content of (V, F) and the parameters
@@ -139,16 +140,34 @@ def spectral_basis(
     return SpectralBasis(evals=arrays["evals"], evecs=arrays["evecs"], mass=arrays["mass"])
 
 
-def project(basis: SpectralBasis, features: np.ndarray, k: int | None = None) -> np.ndarray:
-    """Spectral coefficients ``A = Phi^dagger F = Phi^T M F`` (eq. 2.8), ``(k, ...)``."""
+def project(
+    basis: SpectralBasis, features: np.ndarray, k: int | None = None, inner_product: str = "mass"
+) -> np.ndarray:
+    """Spectral coefficients ``A = Phi^dagger F`` (eq. 2.8), ``(k, ...)``.
+
+    ``inner_product="mass"`` (default): ``Phi^dagger = Phi^T M``, the pseudo-inverse in the
+    area-weighted inner product (least squares weighted by vertex area, so the result does
+    not depend on the sampling density). ``"euclidean"``: the plain Moore-Penrose
+    pseudo-inverse ``(Phi^T Phi)^-1 Phi^T`` of eq. (2.8) read literally. Both are left
+    inverses of ``Phi``: a function in the span is recovered exactly either way.
+    """
     features = np.asarray(features, dtype=np.float64)
     if features.shape[0] != basis.evecs.shape[0]:
         raise ValueError(
             f"features have {features.shape[0]} rows but the basis has {basis.evecs.shape[0]} vertices"
         )
     k = basis.k if k is None else k
-    weighted = features * basis.mass.reshape((-1,) + (1,) * (features.ndim - 1))
-    return basis.evecs[:, :k].T @ weighted
+    if not 1 <= k <= basis.k:
+        raise ValueError(f"k must be in 1..{basis.k}, got {k}")
+    evecs = basis.evecs[:, :k]
+    if inner_product == "mass":
+        weighted = features * basis.mass.reshape((-1,) + (1,) * (features.ndim - 1))
+        return evecs.T @ weighted
+    if inner_product == "euclidean":
+        flat = features.reshape(features.shape[0], -1)
+        coefficients = np.linalg.lstsq(evecs, flat, rcond=None)[0]
+        return coefficients.reshape((k,) + features.shape[1:])
+    raise ValueError(f"unknown inner_product {inner_product!r}: use 'mass' or 'euclidean'")
 
 
 def reconstruct(basis: SpectralBasis, coefficients: np.ndarray) -> np.ndarray:

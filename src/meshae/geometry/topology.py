@@ -192,12 +192,14 @@ def ring_matrix(adjacency: sp.spmatrix, r: int) -> sp.csr_matrix:
     reach = step
     for _ in range(r - 1):  # r sparse products, not a loop over vertices
         reach = (reach @ step).astype(bool)
-    reach = reach.tolil()
-    reach.setdiag(False)
-    reach = reach.tocsr()
-    reach.eliminate_zeros()
-    reach.sort_indices()
-    return reach
+    reach = reach.tocoo()
+    off_diagonal = reach.row != reach.col
+    ring = sp.csr_matrix(
+        (np.ones(int(off_diagonal.sum()), dtype=bool), (reach.row[off_diagonal], reach.col[off_diagonal])),
+        shape=(n, n),
+    )
+    ring.sort_indices()
+    return ring
 
 
 def ring_neighbors(adjacency: sp.spmatrix, vertex: int, r: int) -> np.ndarray:

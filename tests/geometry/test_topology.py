@@ -74,6 +74,16 @@ def test_two_cones_touching_at_a_vertex_is_one_nonmanifold_vertex():
     assert T.euler_characteristic(mesh.faces) == 7 - 12 + 8
 
 
+def test_bowtie_boundary_splits_at_the_pinch_vertex():
+    vertices = np.array([[0, 0, 0], [1, 1, 0], [1, -1, 0], [-1, 1, 0], [-1, -1, 0.0]])
+    faces = np.array([[0, 1, 2], [0, 4, 3]])
+    assert T.nonmanifold_vertices(faces).tolist() == [0]
+    loops = T.boundary_loops(faces)
+    assert sorted(sorted(loop.tolist()) for loop in loops) == [[0, 1, 2], [0, 3, 4]]
+    n_edges_in_loops = sum(len(loop) for loop in loops)  # closed loops: as many edges as vertices
+    assert n_edges_in_loops == T.boundary_edges(faces).shape[0] == 6
+
+
 def test_adjacency_valences_and_rings_on_icosphere():
     mesh = unit_sphere(2)  # 162 vertices: 12 of valence 5, 150 of valence 6
     adjacency = T.adjacency_matrix(mesh.faces, mesh.n_vertices)
@@ -135,6 +145,13 @@ def test_gallop_camel_reference_is_nonmanifold(shared_data):
     assert (mesh.n_vertices, mesh.n_faces) == (21887, 43814)
     assert T.nonmanifold_edges(mesh.faces).shape[0] == 26
     assert T.boundary_edges(mesh.faces).shape[0] == 5
+    # a closed 3-loop, and a 2-edge open chain whose closing edge is one of the non-manifold edges
+    loops = sorted((loop.tolist() for loop in T.boundary_loops(mesh.faces)), key=len)
+    assert sorted(len(loop) for loop in loops) == [3, 3]
+    chain = next(loop for loop in loops if 19496 in loop)
+    assert chain == [19497, 19496, 19619]
+    assert [19497, 19619] in T.nonmanifold_edges(mesh.faces).tolist()
+    assert T.nonmanifold_vertices(mesh.faces).size == 3
 
 
 @pytest.mark.shared_data
@@ -143,3 +160,19 @@ def test_gallop_elephant_is_closed_sphere(shared_data):
     assert T.boundary_edges(mesh.faces).shape[0] == 0
     assert T.nonmanifold_edges(mesh.faces).shape[0] == 0
     assert T.euler_characteristic(mesh.faces) == 2
+
+
+@pytest.mark.shared_data
+def test_nonmanifold_vertices_agree_with_libigl(shared_data):
+    import igl
+
+    from meshae.geometry.checks import clean_mesh
+
+    # merging the coincident vertices of the horse frame pinches two vertices (edge-manifold
+    # result, where libigl's vertex test is defined)
+    cleaned, _ = clean_mesh(load_npz_frame(shared_data / "gallop/semiregular/horse_gallop_r4.npz"))
+    assert T.nonmanifold_edges(cleaned.faces).shape[0] == 0
+    igl_flags = np.asarray(igl.is_vertex_manifold(cleaned.faces)).astype(bool).ravel()
+    expected = np.flatnonzero(~igl_flags)
+    assert expected.size == 2
+    assert np.array_equal(T.nonmanifold_vertices(cleaned.faces, cleaned.n_vertices), expected)

@@ -269,13 +269,14 @@ def connected_components(
 
 
 def boundary_loops(faces: np.ndarray) -> list[np.ndarray]:
-    """Ordered boundary loops, each a vertex index array in the faces' orientation.
+    """Boundary loops (and open boundary chains), each a vertex array in the faces' orientation.
 
-    Boundary half-edges (those whose undirected edge has one face) are chained by their
-    successor. The chaining walks boundary vertices only (a short Python loop per loop);
-    libigl's ``boundary_loop_all`` is not used since it requires a manifold mesh. Where a
-    vertex has several outgoing boundary half-edges (a non-manifold boundary vertex) the
-    loops through it are split there and returned as separate open chains.
+    Boundary half-edges (those whose undirected edge has one face) are chained head to tail
+    until the walk returns to its start (a closed loop, first vertex not repeated) or finds
+    no unused outgoing boundary half-edge (an open chain, both end vertices listed; it
+    happens where a boundary runs into a non-manifold edge, as on the GALLOP camel). Every
+    boundary edge is used exactly once. The walk visits boundary vertices only (a short
+    Python loop); libigl's ``boundary_loop_all`` is not used since it needs a manifold mesh.
     """
     faces = _as_faces(faces)
     incidence = edge_incidence(faces)
@@ -285,23 +286,32 @@ def boundary_loops(faces: np.ndarray) -> list[np.ndarray]:
     boundary_half = half[on_boundary]
     if boundary_half.size == 0:
         return []
-    starts, first_index, out_degree = np.unique(
-        boundary_half[:, 0], return_index=True, return_counts=True
-    )
-    successor = dict(zip(starts.tolist(), boundary_half[first_index, 1].tolist()))
-    branching = set(starts[out_degree > 1].tolist())
-    unvisited = set(starts.tolist())
+    outgoing: dict[int, list[int]] = {}
+    for index, tail in enumerate(boundary_half[:, 0].tolist()):
+        outgoing.setdefault(tail, []).append(index)
+    heads = set(boundary_half[:, 1].tolist())
+    # open chains start where no boundary half-edge arrives; then the closed loops
+    first_tails = sorted(t for t in outgoing if t not in heads) + sorted(t for t in outgoing if t in heads)
+    used = np.zeros(len(boundary_half), dtype=bool)
     loops: list[np.ndarray] = []
-    while unvisited:
-        start = min(unvisited)
-        loop = [start]
-        unvisited.discard(start)
-        current = successor[start]
-        while current != start and current in unvisited and current not in branching:
-            loop.append(current)
-            unvisited.discard(current)
-            current = successor.get(current, start)
-        loops.append(np.asarray(loop, dtype=np.int64))
+    for start in first_tails:
+        while outgoing[start]:
+            index = outgoing[start].pop()
+            if used[index]:
+                continue
+            chain = [start]
+            while True:
+                used[index] = True
+                current = int(boundary_half[index, 1])
+                if current == start:
+                    break
+                chain.append(current)
+                candidates = [i for i in outgoing.get(current, []) if not used[i]]
+                if not candidates:
+                    break
+                index = candidates[0]
+                outgoing[current].remove(index)
+            loops.append(np.asarray(chain, dtype=np.int64))
     return loops
 
 

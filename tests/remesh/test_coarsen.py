@@ -1,0 +1,259 @@
+"""Tests for the adapted Garland–Heckbert coarsening (§6.1, eqs. 6.1–6.3)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+import trimesh
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+from meshae.remesh.coarsen import _contraction_targets, coarsen
+
+
+def _edge_counts(faces: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    return np.unique(np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1), axis=0, return_counts=True)
+
+
+def _euler(faces: np.ndarray) -> int:
+    edges, _ = _edge_counts(faces)
+    return len(np.unique(faces)) - len(edges) + len(faces)
+
+
+def _fans_per_vertex(faces: np.ndarray, n: int) -> np.ndarray:
+    """Number of edge-connected face fans around each vertex (> 1: non-manifold vertex)."""
+    m = len(faces)
+    corner_vertex = faces.ravel()  # corner c = 3 f + k
+    # each face edge (k, k+1) links the corners at its two ends to the same corners of the
+    # other faces on that edge
+    a = np.repeat(np.arange(m) * 3, 3) + np.tile([0, 1, 2], m)
+    b = np.repeat(np.arange(m) * 3, 3) + np.tile([1, 2, 0], m)
+    key = np.sort(np.column_stack([corner_vertex[a], corner_vertex[b]]), axis=1)
+    _, edge_id = np.unique(key, axis=0, return_inverse=True)
+    edge_id = edge_id.reshape(-1)
+    order = np.argsort(edge_id, kind="stable")
+    same = edge_id[order][1:] == edge_id[order][:-1]
+    first, second = order[:-1][same], order[1:][same]
+    rows, cols = [], []
+    # two faces on one edge: pair each end corner of the first with the same-vertex corner of the second
+    for end_first in (a, b):
+        for end_second in (a, b):
+            match = corner_vertex[end_first[first]] == corner_vertex[end_second[second]]
+            rows.append(end_first[first][match])
+            cols.append(end_second[second][match])
+    rows, cols = np.concatenate(rows), np.concatenate(cols)
+    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(3 * m, 3 * m))
+    _, label = connected_components(graph, directed=False)
+    pairs = np.unique(np.column_stack([corner_vertex, label]), axis=0)
+    return np.bincount(pairs[:, 0], minlength=n)
+
+
+def _components(faces: np.ndarray, n: int) -> np.ndarray:
+    graph = coo_matrix((np.ones(faces.size), (faces.ravel(), np.roll(faces, 1, axis=1).ravel())), shape=(n, n))
+    return connected_components(graph, directed=False)[1]
+
+
+def _assert_manifold(faces: np.ndarray, n: int) -> None:
+    _, counts = _edge_counts(faces)
+    assert counts.max() <= 2, f"{int((counts > 2).sum())} non-manifold edges"
+    fans = _fans_per_vertex(faces, n)
+    used = np.unique(faces)
+    assert (fans[used] == 1).all(), f"{int((fans[used] > 1).sum())} non-manifold vertices"
+
+
+def _plane_grid(n: int, warp: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    x, y = np.meshgrid(np.linspace(0, 1, n + 1), np.linspace(0, 1, n + 1), indexing="ij")
+    if warp:
+        x = x**2  # denser columns near x = 0
+    vertices = np.column_stack([x.ravel(), y.ravel(), np.zeros(x.size)])
+    idx = np.arange((n + 1) ** 2).reshape(n + 1, n + 1)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    faces = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    return vertices, faces
+
+
+def test_fan_helper_detects_a_pinched_vertex():
+    # two triangles sharing only vertex 0: one non-manifold vertex
+    faces = np.array([[0, 1, 2], [0, 3, 4]])
+    assert _fans_per_vertex(faces, 5).tolist() == [2, 1, 1, 1, 1]
+    ico = trimesh.creation.icosahedron()
+    assert (_fans_per_vertex(np.asarray(ico.faces), 12) == 1).all()
+
+
+def test_optimal_position_solves_the_quadric():
+    def plane(normal, offset):
+        p = np.append(normal, -offset)
+        return np.outer(p, p)
+
+    three = plane([1, 0, 0], 1) + plane([0, 1, 0], 2) + plane([0, 0, 1], 3)
+    one = plane([0, 0, 1], 0)
+    quadrics = np.stack([three, one])
+    first = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    second = np.array([[2.0, 4.0, 6.0], [1.0, 0.0, 1.0]])
+    position, error = _contraction_targets(quadrics, first, second)
+    np.testing.assert_allclose(position[0], [1, 2, 3], atol=1e-12)  # the planes' intersection
+    assert error[0] == pytest.approx(0.0, abs=1e-12)
+    # a single plane is singular: the best of end points and midpoint, here the end point on z = 0
+    np.testing.assert_allclose(position[1], [0, 0, 0])
+    assert error[1] == 0.0
+
+
+def test_icosphere_to_100_faces_stays_a_closed_sphere():
+    sphere = trimesh.creation.icosphere(subdivisions=4)  # 5120 faces, radius 1
+    result = coarsen(sphere.vertices, sphere.faces, 100)
+    assert len(result.faces) == 100
+    assert result.collapses == (5120 - 100) // 2  # closed manifold: two faces per contraction
+    _, counts = _edge_counts(result.faces)
+    assert (counts == 2).all()  # closed, edge-manifold
+    _assert_manifold(result.faces, len(result.vertices))
+    assert _euler(result.faces) == 2
+    radial_error = np.abs(np.linalg.norm(result.vertices, axis=1) - 1.0)
+    assert radial_error.max() < 0.05
+    mesh = trimesh.Trimesh(result.vertices, result.faces, process=False)
+    assert mesh.is_winding_consistent and mesh.volume > 0.85 * (4 / 3 * np.pi)
+    # every original vertex maps to a nearby coarse vertex
+    assert result.vertex_map.shape == (len(sphere.vertices),)
+    assert set(result.vertex_map.tolist()) == set(range(len(result.vertices)))
+    moved = np.linalg.norm(result.vertices[result.vertex_map] - sphere.vertices, axis=1)
+    assert moved.max() < 0.8
+
+
+def test_odd_target_on_a_closed_mesh_ends_one_below():
+    sphere = trimesh.creation.icosphere(subdivisions=2)  # 320 faces
+    assert len(coarsen(sphere.vertices, sphere.faces, 101).faces) == 100
+    assert len(coarsen(sphere.vertices, sphere.faces, 100).faces) == 100
+
+
+def test_open_plane_keeps_its_border():
+    vertices, faces = _plane_grid(30)
+    result = coarsen(vertices, faces, 200, edge_weight=1.0)
+    assert 199 <= len(result.faces) <= 200
+    _, counts = _edge_counts(result.faces)
+    boundary = np.unique(_edge_counts(result.faces)[0][counts == 1])
+    assert len(boundary) > 0
+    border = result.vertices[boundary]
+    distance_to_border = np.minimum.reduce([border[:, 0], 1 - border[:, 0], border[:, 1], 1 - border[:, 1]])
+    np.testing.assert_allclose(distance_to_border, 0.0, atol=1e-9)
+    np.testing.assert_allclose(result.vertices[:, 2], 0.0, atol=1e-12)
+    for corner in ([0, 0], [1, 0], [1, 1], [0, 1]):
+        assert np.isclose(result.vertices[:, :2], corner, atol=1e-9).all(axis=1).any()
+    assert np.isclose(trimesh.Trimesh(result.vertices, result.faces, process=False).area, 1.0)
+    _assert_manifold(result.faces, len(result.vertices))
+
+
+def test_edge_and_area_regularizers_even_out_the_mesh():
+    vertices, faces = _plane_grid(30, warp=True)
+
+    def spreads(**weights):
+        r = coarsen(vertices, faces, 200, **weights)
+        mesh = trimesh.Trimesh(r.vertices, r.faces, process=False)
+        lengths, areas = mesh.edges_unique_length, mesh.area_faces
+        return lengths.std() / lengths.mean(), areas.std() / areas.mean()
+
+    plain_edges, plain_areas = spreads()
+    edge_regularized, _ = spreads(edge_weight=1.0)
+    _, area_regularized = spreads(area_weight=10.0)
+    assert edge_regularized < 0.5 * plain_edges
+    assert area_regularized < 0.5 * plain_areas
+
+
+def test_two_components_are_neither_merged_nor_lost():
+    a = trimesh.creation.icosphere(subdivisions=3)
+    b = trimesh.creation.icosphere(subdivisions=2, radius=0.5)
+    vertices = np.vstack([a.vertices, b.vertices + [3.0, 0, 0]])
+    faces = np.vstack([a.faces, b.faces + len(a.vertices)])
+    tiny = np.array([[10.0, 0, 0], [10.1, 0, 0], [10.0, 0.1, 0]])  # a lone triangle
+    vertices = np.vstack([vertices, tiny])
+    faces = np.vstack([faces, [[len(vertices) - 3, len(vertices) - 2, len(vertices) - 1]]])
+    result = coarsen(vertices, faces, 60)
+    assert len(result.faces) <= 60
+    label = _components(result.faces, len(result.vertices))
+    assert len(np.unique(label)) == 3
+    original_label = np.r_[np.zeros(len(a.vertices)), np.ones(len(b.vertices)), [2, 2, 2]].astype(int)
+    for c in range(3):
+        assert len(np.unique(label[result.vertex_map[original_label == c]])) == 1
+    assert len(np.unique(label[result.vertex_map])) == 3
+    coarse_centers = [result.vertices[label == c].mean(axis=0)[0] for c in np.unique(label)]
+    assert sorted(np.round(coarse_centers).tolist()) == [0.0, 3.0, 10.0]
+    _assert_manifold(result.faces, len(result.vertices))
+
+
+def test_target_below_topology_fails_fast():
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match="below what the topology allows"):
+        coarsen(sphere.vertices, sphere.faces, 3)
+    assert time.perf_counter() - start < 1.0
+    # a torus cannot shrink below 14 faces under the link condition: no hang, a clear error
+    torus = trimesh.creation.torus(1.0, 0.3, major_sections=16, minor_sections=8)
+    start = time.perf_counter()
+    with pytest.raises(ValueError, match=r"stopped at \d+ faces, target 6: no admissible"):
+        coarsen(torus.vertices, torus.faces, 6)
+    assert time.perf_counter() - start < 5.0
+
+
+def test_duplicate_vertices_and_degenerate_faces_are_cleaned():
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    soup_vertices = sphere.vertices[sphere.faces].reshape(-1, 3)  # every face with its own vertices
+    soup_faces = np.arange(len(soup_vertices)).reshape(-1, 3)
+    soup_faces = np.vstack([soup_faces, [[0, 0, 1]], soup_faces[:1]])  # a degenerate and a repeated face
+    result = coarsen(soup_vertices, soup_faces, 80)
+    assert result.info["merged_duplicate_vertices"] == len(soup_vertices) - len(sphere.vertices)
+    assert result.info["dropped_degenerate_faces"] == 1
+    assert result.info["dropped_duplicate_faces"] == 1
+    assert len(result.faces) == 80
+    assert _euler(result.faces) == 2
+    _assert_manifold(result.faces, len(result.vertices))
+    # duplicates of one position map to the same coarse vertex
+    first_copy = result.vertex_map[soup_faces[:-2].ravel()]
+    _, which = np.unique(soup_vertices, axis=0, return_inverse=True)
+    assert all(len(np.unique(first_copy[which.reshape(-1) == k])) == 1 for k in range(0, 640, 37))
+
+
+def test_zero_area_faces_are_coarsened_away():
+    vertices, faces = _plane_grid(8)
+    # split one edge with a collinear vertex: a zero-area sliver face
+    vertices = np.vstack([vertices, [[0.5 / 8, 0.5 / 8, 0.0]]])  # midpoint of diagonal of cell (0,0)
+    extra = len(vertices) - 1
+    # cell (0, 0) is faces 0 = (0, 9, 10) and 64 = (0, 10, 1); re-triangulate it around `extra`
+    faces = np.vstack([faces[1:64], faces[65:], [[0, 9, extra], [extra, 9, 10], [0, extra, 10], [0, 10, 1]]])
+    mesh = trimesh.Trimesh(vertices, faces, process=False)
+    assert (mesh.area_faces < 1e-15).sum() == 1 and mesh.is_winding_consistent
+    result = coarsen(vertices, faces, 40)
+    assert len(result.faces) <= 40
+    coarse = trimesh.Trimesh(result.vertices, result.faces, process=False)
+    np.testing.assert_allclose(coarse.area, 1.0)
+    assert coarse.area_faces.min() > 1e-6
+
+
+def test_bad_parameters_are_refused():
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    with pytest.raises(ValueError, match="positive integer"):
+        coarsen(sphere.vertices, sphere.faces, 0)
+    with pytest.raises(ValueError, match=">= 0"):
+        coarsen(sphere.vertices, sphere.faces, 20, edge_weight=-1.0)
+    with pytest.raises(ValueError, match="out of range"):
+        coarsen(sphere.vertices, np.array([[0, 1, 99]]), 1)
+
+
+@pytest.mark.shared_data
+@pytest.mark.slow
+def test_horse_to_115_faces(shared_data):
+    data = np.load(shared_data / "gallop" / "irregular" / "horse_gallop.npz")
+    vertices, faces = data["vertices"][0].astype(np.float64), data["faces"]
+    start = time.process_time()
+    result = coarsen(vertices, faces, 115)
+    elapsed = time.process_time() - start
+    assert len(result.faces) == 115
+    assert elapsed < 20.0
+    _assert_manifold(result.faces, len(result.vertices))
+    assert len(np.unique(_components(result.faces, len(result.vertices)))) == 1
+    assert result.vertex_map.shape == (len(vertices),) and result.vertex_map.min() >= 0
+    # the coarse vertices lie close to the horse (unit-diagonal scale: below 2 %)
+    import igl
+
+    squared, _, _ = igl.point_mesh_squared_distance(result.vertices, vertices, faces.astype(np.int64))
+    diagonal = np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0))
+    assert np.sqrt(squared.max()) < 0.02 * diagonal

@@ -37,7 +37,7 @@ def main() -> None:
         from meshae.geometry.geodesics import GeodesicSolver
         from meshae.geometry.laplacian import laplacian
         from meshae.geometry.mesh import Mesh
-        from meshae.geometry.spectral import solve_generalized_eigenproblem, spectral_basis
+        from meshae.geometry.spectral import spectral_basis
         from meshae.paths import shared_data_dir
 
         path = Path(shared_data_dir()) / "gallop/irregular/elephant_gallop.npz"
@@ -45,12 +45,11 @@ def main() -> None:
             mesh = Mesh(data["vertices"][args.frame], data["faces"], name="elephant", source=str(path))
 
         rows = []
-        (L, M), t_laplacian = timed(laplacian, mesh, kind="robust")
+        _, t_laplacian = timed(laplacian, mesh, kind="robust")
         rows.append(("robust Laplacian build", t_laplacian))
-        _, t_eigsh = timed(solve_generalized_eigenproblem, L, M, args.k)
-        rows.append((f"eigsh k={args.k} (shift-invert)", t_eigsh))
         basis, t_cold = timed(spectral_basis, mesh, None, args.k)
         rows.append((f"spectral_basis k={args.k}, cold (build + eigsh + store)", t_cold))
+        rows.append((f"  of which eigsh k={args.k} + store (cold - build)", t_cold - t_laplacian))
         cached, t_warm = timed(spectral_basis, mesh, None, args.k)
         rows.append((f"spectral_basis k={args.k}, cached load", t_warm))
         assert np.array_equal(cached.evecs, basis.evecs)
@@ -69,7 +68,7 @@ def main() -> None:
           f"cache entry {entry_mib:.1f} MiB; lambda_1 = {basis.evals[1]:.4g}, "
           f"lambda_{args.k - 1} = {basis.evals[-1]:.4g}")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"load average (1 min) at the end: {load:.1f}")
+    print(f"load average (1 min) at the end: {load:.1f}; process CPU time {time.process_time():.1f} s")
     width = max(len(name) for name, _ in rows)
     print(f"{'step':<{width}}  seconds")
     for name, seconds in rows:

@@ -236,3 +236,18 @@ def test_our_subdivision_reproduces_the_horse_template(shared_data):
         return np.unique(np.take_along_axis(faces, (shift[:, None] + np.arange(3)) % 3, axis=1), axis=0)
 
     np.testing.assert_array_equal(canonical(relabel[sr.faces]), canonical(tf))
+
+
+def test_non_manifold_base_edge_is_shared_by_all_its_patches():
+    # three triangles on the edge (0, 1): a non-manifold base edge, as in the camel
+    vertices = np.array([[0.0, 0, 0], [1, 0, 0], [0.5, 1, 0], [0.5, -1, 0], [0.5, 0, 1]])
+    faces = np.array([[0, 1, 2], [1, 0, 3], [0, 1, 4]])
+    sr = subdivide(vertices, faces, 2)
+    assert check_semiregular(sr) == []
+    n = sr.grid_size
+    k = np.arange(n + 1)
+    along = [sr.patch_vertices[p, grid_index(k, 0, n)] for p in range(3)]  # c0 -> c1 of each patch
+    np.testing.assert_array_equal(along[0], along[2])
+    np.testing.assert_array_equal(along[0], along[1][::-1])  # patch 1 runs 1 -> 0
+    assert sr.n_vertices == 5 + 3 * 12 - 2 * 3  # 3 interior+side vertices shared on the common edge
+    assert sr.patch_faces().shape == (3, 16, 3)

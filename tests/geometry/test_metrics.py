@@ -217,7 +217,8 @@ def test_sampled_hausdorff_bounds_the_exact_one_on_the_horse(shared_data):
 
 def test_sinkhorn_of_identical_clouds_is_zero():
     points = np.random.default_rng(4).random((400, 3))
-    assert abs(sinkhorn_ot_points(points, points, blur=0.01)) < 1e-9
+    assert abs(sinkhorn_ot_points(points, points, blur=0.01, dtype=torch.float64)) < 1e-9
+    assert abs(sinkhorn_ot_points(points, points, blur=0.01)) < 1e-6  # float32 by default
 
 
 def test_sinkhorn_of_a_translate_is_half_the_squared_shift():
@@ -227,8 +228,9 @@ def test_sinkhorn_of_a_translate_is_half_the_squared_shift():
     points = rng.random((400, 3))
     weights = rng.random(400) + 0.5
     t = np.array([0.05, -0.02, 0.03])
-    value = sinkhorn_ot_points(points, points + t, weights, weights, blur=0.01)
+    value = sinkhorn_ot_points(points, points + t, weights, weights, blur=0.01, dtype=torch.float64)
     assert value == pytest.approx(0.5 * t @ t, rel=1e-3)
+    assert sinkhorn_ot_points(points, points + t, weights, weights, blur=0.01) == pytest.approx(value, rel=1e-4)
 
 
 def test_sinkhorn_gradient_sums_to_the_mean_difference():
@@ -246,9 +248,11 @@ def test_sinkhorn_gradient_sums_to_the_mean_difference():
 def test_mesh_ot_uses_area_weights_and_sees_a_translation():
     vertices, faces = square_grid(8)
     t = np.array([0.0, 0.1, 0.2])
-    value = sinkhorn_ot_distance(vertices, faces, vertices + t, faces, blur=0.01, max_points=None)
+    value = sinkhorn_ot_distance(
+        vertices, faces, vertices + t, faces, blur=0.01, max_points=None, dtype=torch.float64
+    )
     assert value == pytest.approx(0.5 * t @ t, rel=1e-3)
-    assert abs(sinkhorn_ot_distance(vertices, faces, vertices, faces)) < 1e-9
+    assert abs(sinkhorn_ot_distance(vertices, faces, vertices, faces, dtype=torch.float64)) < 1e-9
     # torch vertices: a differentiable value equal to the numpy one
     torch_value = sinkhorn_ot_distance(
         torch.tensor(vertices, requires_grad=True), faces, vertices + t, faces, blur=0.01, max_points=None

@@ -14,8 +14,8 @@ Not a test: run by hand, e.g. ``.venv/bin/python benchmarks/bench_coarsen.py --r
 On the shared 2-core build machine (2026-12-15, under load, so CPU seconds are the fair
 figure) ours took 2.5 s CPU on the horse and 12.8 s on the elephant (λ = 0; 5.0 s / 23.1 s with
 λ_E = λ_F = 1) against 0.02 s / 0.09 s for fast_simplification, whose results are non-manifold
-(8 / 3 non-manifold edges, χ = 11 / 5) where ours are manifold with the input's genus
-(χ = 1 / 2) and match the authors' base meshes in edge spread and distance (horse Hausdorff
+(8 / 3 non-manifold edges, χ = 11 / 5) where ours (λ = 0) are manifold
+(χ = 1 / 2, as the authors' base meshes) and match the authors' base meshes in edge spread and distance (horse Hausdorff
 3.15 % vs their 3.19 %, elephant 10.6 % vs 10.4 %).
 """
 

@@ -257,3 +257,12 @@ def test_horse_to_115_faces(shared_data):
     squared, _, _ = igl.point_mesh_squared_distance(result.vertices, vertices, faces.astype(np.int64))
     diagonal = np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0))
     assert np.sqrt(squared.max()) < 0.02 * diagonal
+
+
+def test_without_boundary_quadrics_the_border_erodes():
+    vertices, faces = _plane_grid(12)
+    kept = coarsen(vertices, faces, 40, edge_weight=1.0, preserve_boundary=True)
+    free = coarsen(vertices, faces, 40, edge_weight=1.0, preserve_boundary=False)
+    area = lambda r: trimesh.Trimesh(r.vertices, r.faces, process=False).area  # noqa: E731
+    assert area(kept) == pytest.approx(1.0, abs=1e-12)
+    assert area(free) < 0.95  # flat quadrics alone do not hold the border in place

@@ -257,6 +257,12 @@ def test_horse_to_115_faces(shared_data):
     squared, _, _ = igl.point_mesh_squared_distance(result.vertices, vertices, faces.astype(np.int64))
     diagonal = np.linalg.norm(vertices.max(axis=0) - vertices.min(axis=0))
     assert np.sqrt(squared.max()) < 0.02 * diagonal
+    # coarse base -> level-4 semi-regular mesh: 115 x 256 faces, every SR property holds
+    from meshae.remesh.subdivide import check_semiregular, subdivide
+
+    sr = subdivide(result.vertices, result.faces, 4)
+    assert sr.n_faces == 29_440
+    assert check_semiregular(sr) == []
 
 
 def test_without_boundary_quadrics_the_border_erodes():
@@ -266,3 +272,26 @@ def test_without_boundary_quadrics_the_border_erodes():
     area = lambda r: trimesh.Trimesh(r.vertices, r.faces, process=False).area  # noqa: E731
     assert area(kept) == pytest.approx(1.0, abs=1e-12)
     assert area(free) < 0.95  # flat quadrics alone do not hold the border in place
+
+
+@pytest.mark.shared_data
+@pytest.mark.slow
+def test_camel_reference_with_non_manifold_edges_coarsens_to_a_valid_base(shared_data):
+    """The camel has 26 non-manifold and 5 boundary edges; the result subdivides to a valid SR mesh."""
+    from meshae.remesh.subdivide import check_semiregular, subdivide
+
+    mesh = trimesh.load(
+        shared_data / "gallop" / "reference" / "camel" / "camel-gallop-reference.obj",
+        process=False,
+        maintain_order=True,
+    )
+    vertices, faces = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    assert (_edge_counts(faces)[1] > 2).sum() == 26
+    result = coarsen(vertices, faces, 100)
+    assert len(result.faces) == 100
+    _, counts = _edge_counts(result.faces)
+    assert (counts > 2).sum() == 0  # the input's non-manifold edges are coarsened away
+    assert len(np.unique(_components(result.faces, len(result.vertices)))) == 1
+    sr = subdivide(result.vertices, result.faces, 4)
+    assert sr.n_faces == 25_600  # as the authors' camel
+    assert check_semiregular(sr) == []

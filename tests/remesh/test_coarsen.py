@@ -238,6 +238,15 @@ def test_bad_parameters_are_refused():
         coarsen(sphere.vertices, np.array([[0, 1, 99]]), 1)
 
 
+def test_unused_vertices_map_to_minus_one():
+    sphere = trimesh.creation.icosphere(subdivisions=2)
+    vertices = np.vstack([sphere.vertices, [[5.0, 5.0, 5.0]]])  # referenced by no face
+    result = coarsen(vertices, sphere.faces, 50)
+    assert result.vertex_map[-1] == -1
+    assert (result.vertex_map[:-1] >= 0).all()
+    assert np.abs(result.vertices).max() < 1.5  # the stray point is not in the output
+
+
 @pytest.mark.shared_data
 @pytest.mark.slow
 def test_horse_to_115_faces(shared_data):

@@ -269,8 +269,9 @@ def coarsen(
     if m <= target_faces:
         return _result(points, faces, np.ones(m, bool), np.arange(n), clean_map, n_original, 0, info, 1.0, 0.0)
 
-    center = 0.5 * (points.min(axis=0) + points.max(axis=0))
-    scale = float(np.linalg.norm(points.max(axis=0) - points.min(axis=0))) or 1.0
+    used_points = points[np.unique(faces)]  # vertices of no face do not set the scale
+    center = 0.5 * (used_points.min(axis=0) + used_points.max(axis=0))
+    scale = float(np.linalg.norm(used_points.max(axis=0) - used_points.min(axis=0))) or 1.0
     pos = (points - center) / scale
 
     face_quadrics, unit_normals = _plane_quadrics(pos, faces)

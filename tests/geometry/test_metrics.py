@@ -257,7 +257,12 @@ def test_mesh_ot_uses_area_weights_and_sees_a_translation():
     torch_value = sinkhorn_ot_distance(
         torch.tensor(vertices, requires_grad=True), faces, vertices + t, faces, blur=0.01, max_points=None
     )
-    assert torch_value.requires_grad
+    assert torch_value.requires_grad and torch_value.dtype == torch.float64
+    single = sinkhorn_ot_distance(
+        torch.tensor(vertices, dtype=torch.float32, requires_grad=True), faces, vertices + t, faces, blur=0.01
+    )
+    assert single.dtype == torch.float32 and single.requires_grad
+    assert float(single.detach()) == pytest.approx(value, rel=1e-4)
     assert float(torch_value.detach()) == pytest.approx(value, rel=1e-9)
 
 

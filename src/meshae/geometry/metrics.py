@@ -396,9 +396,8 @@ def sinkhorn_ot_points(
 
     Weights default to uniform and are normalized to sum 1. Without pykeops only
     ``backend="tensorized"`` works and it holds an ``N x M`` cost matrix (memory ``O(N M)``):
-    measures with more than ``max_points`` atoms are replaced by the empirical measure of
-    ``max_points`` i.i.d. draws from them (seeded, weight-proportional); ``max_points=None``
-    turns that off. numpy inputs give a float; torch inputs give a differentiable 0-d tensor.
+    measures with more than ``max_points`` atoms are quantized onto ``max_points`` of them
+    (see below); ``max_points=None`` turns that off. numpy inputs give a float; torch inputs give a differentiable 0-d tensor.
     ``dtype`` is the torch dtype of the computation: by default the inputs' for torch and
     ``torch.float32`` for numpy (about twice as fast as float64 here, values agree to ~1e-6
     relative; pass ``torch.float64`` for exactness checks).
@@ -430,16 +429,16 @@ def sinkhorn_ot_points(
     if max_points is not None and points_b.shape[0] > max_points:
         points_b, weights_b = _subsample_measure(points_b, weights_b, max_points, rng_b)
 
+    # dtype and device follow the torch points (the one that needs gradients first), if any
+    torch_points = [x for x in (points_a, points_b) if _is_torch(x)]
+    reference = next((x for x in torch_points if x.requires_grad), torch_points[0] if torch_points else None)
+    if dtype is None:
+        dtype = reference.dtype if reference is not None else torch.float32
+    device = reference.device if reference is not None else torch.device("cpu")
     tensors = [
-        x if _is_torch(x) else torch.as_tensor(np.asarray(x), dtype=torch.float64)
+        torch.as_tensor(x if _is_torch(x) else np.asarray(x)).to(dtype=dtype, device=device)
         for x in (points_a, weights_a, points_b, weights_b)
     ]
-    reference = next((x for x in tensors if x.requires_grad), None)
-    if reference is None:
-        reference = next((x for x in tensors[::2] if _is_torch(x) and x.is_floating_point()), tensors[0])
-    if dtype is None:
-        dtype = reference.dtype if as_torch else torch.float32
-    tensors = [x.to(dtype=dtype, device=reference.device) for x in tensors]
     loss = SamplesLoss("sinkhorn", p=2, blur=blur, scaling=scaling, debias=True, backend=backend)
     value = loss(tensors[1], tensors[0], tensors[3], tensors[2])
     return value if as_torch else float(value)

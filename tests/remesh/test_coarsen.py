@@ -10,6 +10,7 @@ import trimesh
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
+from meshae.geometry.topology import nonmanifold_vertices
 from meshae.remesh.coarsen import _contraction_targets, coarsen
 
 
@@ -22,34 +23,6 @@ def _euler(faces: np.ndarray) -> int:
     return len(np.unique(faces)) - len(edges) + len(faces)
 
 
-def _fans_per_vertex(faces: np.ndarray, n: int) -> np.ndarray:
-    """Number of edge-connected face fans around each vertex (> 1: non-manifold vertex)."""
-    m = len(faces)
-    corner_vertex = faces.ravel()  # corner c = 3 f + k
-    # each face edge (k, k+1) links the corners at its two ends to the same corners of the
-    # other faces on that edge
-    a = np.repeat(np.arange(m) * 3, 3) + np.tile([0, 1, 2], m)
-    b = np.repeat(np.arange(m) * 3, 3) + np.tile([1, 2, 0], m)
-    key = np.sort(np.column_stack([corner_vertex[a], corner_vertex[b]]), axis=1)
-    _, edge_id = np.unique(key, axis=0, return_inverse=True)
-    edge_id = edge_id.reshape(-1)
-    order = np.argsort(edge_id, kind="stable")
-    same = edge_id[order][1:] == edge_id[order][:-1]
-    first, second = order[:-1][same], order[1:][same]
-    rows, cols = [], []
-    # two faces on one edge: pair each end corner of the first with the same-vertex corner of the second
-    for end_first in (a, b):
-        for end_second in (a, b):
-            match = corner_vertex[end_first[first]] == corner_vertex[end_second[second]]
-            rows.append(end_first[first][match])
-            cols.append(end_second[second][match])
-    rows, cols = np.concatenate(rows), np.concatenate(cols)
-    graph = coo_matrix((np.ones(len(rows)), (rows, cols)), shape=(3 * m, 3 * m))
-    _, label = connected_components(graph, directed=False)
-    pairs = np.unique(np.column_stack([corner_vertex, label]), axis=0)
-    return np.bincount(pairs[:, 0], minlength=n)
-
-
 def _components(faces: np.ndarray, n: int) -> np.ndarray:
     graph = coo_matrix((np.ones(faces.size), (faces.ravel(), np.roll(faces, 1, axis=1).ravel())), shape=(n, n))
     return connected_components(graph, directed=False)[1]
@@ -58,9 +31,8 @@ def _components(faces: np.ndarray, n: int) -> np.ndarray:
 def _assert_manifold(faces: np.ndarray, n: int) -> None:
     _, counts = _edge_counts(faces)
     assert counts.max() <= 2, f"{int((counts > 2).sum())} non-manifold edges"
-    fans = _fans_per_vertex(faces, n)
-    used = np.unique(faces)
-    assert (fans[used] == 1).all(), f"{int((fans[used] > 1).sum())} non-manifold vertices"
+    pinched = nonmanifold_vertices(faces, n)
+    assert len(pinched) == 0, f"{len(pinched)} non-manifold vertices"
 
 
 def _plane_grid(n: int, warp: bool = False) -> tuple[np.ndarray, np.ndarray]:
@@ -72,14 +44,6 @@ def _plane_grid(n: int, warp: bool = False) -> tuple[np.ndarray, np.ndarray]:
     a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
     faces = np.concatenate([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
     return vertices, faces
-
-
-def test_fan_helper_detects_a_pinched_vertex():
-    # two triangles sharing only vertex 0: one non-manifold vertex
-    faces = np.array([[0, 1, 2], [0, 3, 4]])
-    assert _fans_per_vertex(faces, 5).tolist() == [2, 1, 1, 1, 1]
-    ico = trimesh.creation.icosahedron()
-    assert (_fans_per_vertex(np.asarray(ico.faces), 12) == 1).all()
 
 
 def test_optimal_position_solves_the_quadric():
@@ -300,6 +264,8 @@ def test_camel_reference_with_non_manifold_edges_coarsens_to_a_valid_base(shared
     assert len(result.faces) == 100
     _, counts = _edge_counts(result.faces)
     assert (counts > 2).sum() == 0  # the input's non-manifold edges are coarsened away
+    # one pinched vertex remains (made before the guard starts, as in the thesis, §6.1)
+    assert len(nonmanifold_vertices(result.faces, len(result.vertices))) <= 1
     assert len(np.unique(_components(result.faces, len(result.vertices)))) == 1
     sr = subdivide(result.vertices, result.faces, 4)
     assert sr.n_faces == 25_600  # as the authors' camel

@@ -29,6 +29,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from meshae.geometry.mesh import Mesh, validate_arrays
+from meshae.geometry.normalize import vertex_areas as barycentric_vertex_areas
 
 __all__ = [
     "vertex_mse",
@@ -129,8 +130,9 @@ def vertex_areas(vertices: Any, faces: Any, normalize: bool = False) -> Any:
     """Per-vertex area: one third of the areas of the incident faces (barycentric rule).
 
     These are the weights ``α_i`` of the vertex measure in eq. (2.6); ``normalize=True`` scales
-    them to sum 1 (a probability measure). Unreferenced vertices get 0. numpy in, numpy out;
-    torch tensors in, a differentiable torch tensor out.
+    them to sum 1 (a probability measure). Unreferenced vertices get 0. numpy in, numpy out
+    (validated, then :func:`meshae.geometry.normalize.vertex_areas`); torch tensors in, a
+    differentiable torch tensor out (the same rule in torch ops, for use inside a loss).
     """
     if _is_torch(vertices):
         import torch
@@ -149,11 +151,7 @@ def vertex_areas(vertices: Any, faces: Any, normalize: bool = False) -> Any:
     vertices, faces = validate_arrays(vertices, faces)
     if vertices.ndim != 2:
         raise ValueError(f"vertex_areas: vertices must be (n, 3), got {vertices.shape}")
-    corners = vertices[faces]
-    face_area = 0.5 * np.linalg.norm(
-        np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0]), axis=1
-    )
-    areas = np.bincount(faces.reshape(-1), weights=np.repeat(face_area / 3.0, 3), minlength=len(vertices))
+    areas = barycentric_vertex_areas(vertices, faces)
     if normalize:
         areas = areas / _positive_total(areas.sum(), "vertex_areas")
     return areas

@@ -38,7 +38,12 @@ Why hand-written: ``fast_simplification``/``pyfqmr`` and ``igl.decimate``/``qsli
 QEM only; none takes the regularizers (6.2)/(6.3) nor a face-count-dependent manifold guard.
 The algorithm is sequential, so the contraction loop is Python with O(local degree) work per
 contraction (per-vertex face sets, a binary heap with lazy invalidation through per-vertex
-version counters); all set-up (quadrics, initial costs) is vectorized.
+version counters); all set-up (quadrics, initial costs) is vectorized. Heap keys are lower
+bounds of the current cost: an edge whose regularizer grew since it was pushed is pushed again
+with its new cost when it surfaces, and a vertex whose regularizer shrank gets a new version so
+that its edges are pushed again at once. Refused edges are set aside until a contraction
+changes their neighbourhood, then reconsidered; when the heap runs dry above the target, a
+ValueError says where and why it stopped.
 """
 
 from __future__ import annotations

@@ -198,7 +198,7 @@ def _clean(vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndar
     return clean_vertices, faces, vertex_map, info
 
 
-def _minimum_faces(faces: np.ndarray, n_vertices: int, component: np.ndarray) -> int:
+def _minimum_faces(faces: np.ndarray, component: np.ndarray) -> int:
     """A lower bound on the reachable face count: 4 per closed component, 1 per open one."""
     key = np.sort(faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), axis=1)
     edges, counts = np.unique(key, axis=0, return_counts=True)
@@ -264,7 +264,7 @@ def coarsen(
         (np.ones(3 * m), (faces.ravel(), np.roll(faces, 1, axis=1).ravel())), shape=(n, n)
     )
     _, component = connected_components(adjacency, directed=False)
-    minimum = _minimum_faces(faces, n, component)
+    minimum = _minimum_faces(faces, component)
     if target_faces < minimum:
         raise ValueError(
             f"coarsen: target of {target_faces} faces is below what the topology allows: the mesh "

@@ -33,7 +33,12 @@ __all__ = [
     "geodesic_chamfer_loss",
     "boundary_chamfer_loss",
     "SinkhornLoss",
+    "NonFiniteGeometry",
 ]
+
+
+class NonFiniteGeometry(ValueError):
+    """Positions overflowed (areas or lengths are inf/NaN): a diverged optimization step."""
 
 
 def sample_surface_points(
@@ -50,8 +55,10 @@ def sample_surface_points(
     corners = vertices[faces]
     with torch.no_grad():
         areas = torch.linalg.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0], dim=-1).norm(dim=-1)
-        if not torch.isfinite(areas).all() or float(areas.sum()) <= 0:
-            raise ValueError("sample_surface_points: the mesh has zero or non-finite total area")
+        if not torch.isfinite(areas).all():
+            raise NonFiniteGeometry("sample_surface_points: face areas are not finite")
+        if float(areas.sum()) <= 0:
+            raise ValueError("sample_surface_points: the mesh has zero total area")
         face_ids = torch.multinomial(areas.cpu(), n, replacement=True, generator=generator).to(vertices.device)
         r1, r2 = torch.rand(2, n, 1, generator=generator, dtype=vertices.dtype, device="cpu").to(vertices.device)
         root = r1.sqrt()
@@ -67,6 +74,8 @@ def sample_edge_points(
     ends = vertices[edges]
     with torch.no_grad():
         lengths = (ends[:, 1] - ends[:, 0]).norm(dim=-1)
+        if not torch.isfinite(lengths).all():
+            raise NonFiniteGeometry("sample_edge_points: edge lengths are not finite")
         if float(lengths.sum()) <= 0:
             raise ValueError("sample_edge_points: the edges have zero total length")
         edge_ids = torch.multinomial(lengths.cpu(), n, replacement=True, generator=generator).to(vertices.device)

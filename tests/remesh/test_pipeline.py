@@ -1,0 +1,136 @@
+"""The remeshing pipeline (§7.2): structure of the result, cache, save/load, sequences, bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import trimesh
+
+from meshae.datasets.contract import MeshSequence
+from meshae.errors import MeshDataError
+from meshae.remesh.pipeline import RemeshConfig, load_remeshing, remesh_mesh, remesh_sequence, save_remeshing
+from meshae.remesh.subdivide import check_semiregular
+
+TINY = {
+    "name": "tiny-test",
+    "pool_size": 20_000,
+    "start_level": 2,
+    "coarsen": {"target_faces": 20},
+    "stages": {
+        "chamfer": {"level": 2, "loss": "chamfer", "iterations": 30, "n_samples": 1000, "torch_threads": 1},
+        "ot": {"level": 3, "loss": "ot", "iterations": 3, "ot_points": 150, "w_edge": 1e-4, "w_laplacian": 0.01, "torch_threads": 1},
+    },
+}
+
+
+@pytest.fixture(scope="module")
+def sphere_remeshing(tmp_path_factory):
+    sphere = trimesh.creation.icosphere(3)
+    vertices = sphere.vertices * np.array([1.0, 0.8, 0.6]) * 3.0 + 5.0  # an ellipsoid away from the origin
+    cache = tmp_path_factory.mktemp("remesh-cache")
+    return vertices, sphere.faces, cache, remesh_mesh(vertices, sphere.faces, TINY, cache_directory=cache)
+
+
+def test_result_is_semi_regular_projected_and_parametrized(sphere_remeshing):
+    vertices, faces, _, result = sphere_remeshing
+    sr = result.sr
+    assert sr.level == 3 and sr.n_base_faces <= 20 and sr.n_faces == sr.n_base_faces * 4**3
+    assert check_semiregular(sr) == []
+    interior = sr.vertex_level > 0
+    valence = np.bincount(np.unique(np.sort(sr.faces[:, [0, 1, 1, 2, 2, 0]].reshape(-1, 2), 1), axis=0).ravel())
+    assert np.all(valence[interior] == 6)  # a closed surface: every subdivision vertex has valence 6
+    # (iii) the SR vertices lie on the irregular surface, in the input's coordinates
+    assert result.parametrization.sr_distance.max() < 1e-9
+    assert np.abs(result.sr.vertices.mean(0) - vertices.mean(0)).max() < 0.2
+    # the maps reproduce the SR mesh from the template and the template (closely) from the SR mesh
+    assert np.allclose(result.transfer(vertices[None])[0], sr.vertices, atol=1e-9)
+    back = result.parametrization.ir_on_sr.apply(sr.vertices)
+    assert np.linalg.norm(back - vertices, axis=1).mean() < 0.02 * np.ptp(vertices, axis=0).max()
+    assert set(result.timings) >= {"coarsen", "subdivide", "project", "parametrize"}
+    assert {"fit_level2_chamfer", "fit_level3_ot"} == set(result.histories)
+
+
+def test_cache_hit_and_save_load_round_trip(sphere_remeshing, tmp_path):
+    vertices, faces, cache, result = sphere_remeshing
+    again = remesh_mesh(vertices, faces, TINY, cache_directory=cache)  # from the cache: identical
+    assert again.key == result.key and np.array_equal(again.sr.vertices, result.sr.vertices)
+    changed = RemeshConfig.from_mapping({**TINY, "seed": 1})
+    from meshae.remesh.pipeline import remeshing_key
+
+    assert remeshing_key(vertices, faces, changed) != result.key
+    path = save_remeshing(result, tmp_path / "sphere.npz")
+    loaded = load_remeshing(path)
+    for name in ("vertices", "faces", "patch_vertices", "face_base", "vertex_level", "base_faces"):
+        assert np.array_equal(getattr(loaded.sr, name), getattr(result.sr, name))
+    assert np.array_equal(loaded.parametrization.ir_on_sr.barycentric, result.parametrization.ir_on_sr.barycentric)
+    assert np.array_equal(loaded.histories["fit_level2_chamfer"]["total"], result.histories["fit_level2_chamfer"]["total"])
+    assert loaded.config == result.config
+    with pytest.raises(MeshDataError, match="not a remeshing result"):
+        np.savez(tmp_path / "other.npz", x=np.zeros(3))
+        load_remeshing(tmp_path / "other.npz")
+
+
+def test_sequence_remeshing_follows_a_rigid_motion():
+    sphere = trimesh.creation.icosphere(3)
+    angle = np.linspace(0, 1.0, 3)
+    rotations = np.stack([[[np.cos(a), -np.sin(a), 0], [np.sin(a), np.cos(a), 0], [0, 0, 1]] for a in angle])
+    frames = np.einsum("tij,nj->tni", rotations, sphere.vertices) + np.array([0.0, 0.0, 2.0])
+    sequence = MeshSequence("spinning", sphere.faces, frames, split=["train", "train", "test"])
+    remeshed = remesh_sequence(sequence, TINY, use_cache=False)
+    template = remeshed.frames[0]
+    expected = np.einsum("tij,nj->tni", rotations, template - [0, 0, 2.0]) + [0, 0, 2.0]
+    assert remeshed.frames.shape == (3, remeshed.result.sr.n_vertices, 3)
+    assert np.abs(remeshed.frames - expected).max() < 1e-5  # float32 frames of the contract
+
+
+def test_open_mesh_with_the_boundary_loss():
+    cylinder = trimesh.creation.cylinder(radius=0.5, height=2.0, sections=24)
+    keep = np.abs(cylinder.face_normals[:, 2]) < 0.5
+    tube = trimesh.Trimesh(cylinder.vertices, cylinder.faces[keep], process=True)
+    tube = tube.subdivide()
+    config = {**TINY, "coarsen": {"target_faces": 16},
+              "stages": {name: {**stage, "w_boundary": 1.0, "n_boundary_samples": 200} for name, stage in TINY["stages"].items()}}
+    result = remesh_mesh(tube.vertices, tube.faces, config, use_cache=False)
+    assert check_semiregular(result.sr) == []
+    assert np.all(result.histories["fit_level2_chamfer"]["boundary"] > 0)
+    z = result.sr.vertices[:, 2]
+    assert z.max() - z.min() > 1.9  # the SR tube spans the irregular tube's height (2)
+
+
+def test_bad_input_is_refused_with_a_reason():
+    sphere = trimesh.creation.icosphere(2)
+    broken = sphere.vertices.copy()
+    broken[7] = np.nan
+    with pytest.raises(MeshDataError, match="NaN"):
+        remesh_mesh(broken, sphere.faces, TINY, source="broken.obj", use_cache=False)
+    with pytest.raises(MeshDataError, match="below 4"):
+        remesh_mesh(sphere.vertices, sphere.faces, {**TINY, "coarsen": {"target_faces": 2}}, use_cache=False)
+    two = np.concatenate([sphere.faces, sphere.faces + len(sphere.vertices)])
+    with pytest.raises(MeshDataError, match="connected components"):
+        remesh_mesh(np.concatenate([sphere.vertices, sphere.vertices + 3]), two,
+                    {**TINY, "coarsen": {"target_faces": 1}}, use_cache=False)
+    with pytest.raises(MeshDataError, match="exceeds"):
+        remesh_mesh(sphere.vertices, sphere.faces, {**TINY, "coarsen": {"target_faces": 10_000}}, use_cache=False)
+    with pytest.raises(ValueError, match="unknown settings"):
+        RemeshConfig.from_mapping({"coarsen": {"target_faces": 20, "lambda_e": 1.0}})
+
+
+def test_target_below_what_the_topology_allows_errors_instead_of_hanging():
+    # a closed torus needs more than a handful of faces; the coarsener must stop and say so
+    torus = trimesh.creation.torus(major_radius=1.0, minor_radius=0.3, major_sections=24, minor_sections=12)
+    with pytest.raises(ValueError):
+        remesh_mesh(torus.vertices, torus.faces, {**TINY, "coarsen": {"target_faces": 4}}, use_cache=False)
+
+
+@pytest.mark.slow
+def test_gallop_horse_with_few_iterations(shared_data):
+    data = np.load(shared_data / "gallop" / "irregular" / "horse_gallop.npz")
+    config = {**TINY, "start_level": 3, "coarsen": {"target_faces": 115},
+              "stages": {"chamfer": {**TINY["stages"]["chamfer"], "level": 3, "iterations": 10},
+                         "ot": {**TINY["stages"]["ot"], "level": 4, "iterations": 2}}}
+    result = remesh_mesh(data["vertices"][0], data["faces"], config, source="horse", use_cache=False)
+    sr = result.sr
+    assert 100 <= sr.n_base_faces <= 115 and sr.n_faces == sr.n_base_faces * 256
+    assert check_semiregular(sr) == []
+    assert result.parametrization.sr_distance.max() < 1e-9
+    assert result.parametrization.ir_on_sr.n_points == 8431

@@ -212,3 +212,84 @@ def table_7_1(
 def write_table_7_1(frame: pd.DataFrame, out_dir, notes: Sequence[str] = ()) -> tuple:
     """Write ``table_7_1.csv`` / ``.md`` (atomic) with the notes under the table."""
     return write_table(frame, out_dir, "table_7_1", title="Table 7.1: remeshing errors (remeshed twice, [-1,1] coordinates)", notes=notes)
+
+
+# --------------------------------------------------------------------------- workflow jobs
+# Called by workflow/rules/remesh.smk with plain arguments (configs already composed there).
+
+
+def find_sequence(dataset: str, shape: str, dataset_params: Mapping | None = None):
+    """The sequence ``shape`` of dataset ``dataset`` (``load_dataset`` of the registry)."""
+    from meshae.datasets.registry import load_dataset
+
+    params = dict(dataset_params or {})
+    if dataset == "gallop":
+        params["animals"] = [shape]
+    sequences = {s.name: s for s in load_dataset(dataset, **params)}
+    if shape not in sequences:
+        raise ValueError(f"dataset {dataset!r} has no shape {shape!r}; it has {sorted(sequences)}")
+    return sequences[shape]
+
+
+def remesh_shape_job(
+    dataset: str, shape: str, remesh_config: Mapping, out_path, *, dataset_params: Mapping | None = None,
+    template_frame: int = 0,
+) -> None:
+    """Remesh the template frame of one shape (cached by content) and save the result npz."""
+    from meshae.remesh.pipeline import remesh_mesh, save_remeshing
+
+    sequence = find_sequence(dataset, shape, dataset_params)
+    result = remesh_mesh(sequence.vertices[template_frame], sequence.faces, remesh_config, source=f"{dataset}/{shape}")
+    save_remeshing(result, out_path)
+
+
+def shape_errors_job(
+    dataset: str, shape: str, remeshing_path, out_json, *, dataset_params: Mapping | None = None,
+    authors_root=None, template_frame: int = 0, frame_stride: int = 1,
+) -> None:
+    """Per-frame errors of our remeshing (and of the authors' SR frames, GALLOP) as JSON."""
+    import json
+
+    from meshae.remesh.pipeline import load_remeshing
+    from meshae.utils.atomic import atomic_write_text
+
+    sequence = find_sequence(dataset, shape, dataset_params)
+    frames = normalized_frames(sequence)
+    chosen = np.arange(0, len(frames), max(1, int(frame_stride)))
+    result = load_remeshing(remeshing_path)
+    records = {"ours": remeshing_errors(frames, sequence.faces, result.sr.faces, result.parametrization,
+                                        shape=shape, method="ours", frames=chosen)}
+    if authors_root is not None and dataset == "gallop":
+        from meshae.datasets.gallop import load_gallop_semiregular
+
+        authors = load_gallop_semiregular(authors_root, [shape])[0]
+        records["authors"] = reference_sr_errors(frames, sequence.faces, authors.vertices, authors.faces,
+                                                 template_frame=template_frame, shape=shape, frames=chosen)
+    payload = {
+        method: {**summarize_errors(r), "errors": r.errors.tolist(), "hausdorff": r.hausdorff.tolist(),
+                 "frames": r.frames.tolist()}
+        for method, r in records.items()
+    }
+    payload["ours"]["n_base_faces"] = int(result.sr.n_base_faces)
+    payload["ours"]["n_sr_vertices"] = int(result.sr.n_vertices)
+    payload["ours"]["timings"] = result.timings
+    payload["derived_frames"] = bool((sequence.info or {}).get("derived", False))
+    atomic_write_text(out_json, json.dumps(payload, indent=1))
+
+
+def table_7_1_job(error_jsons: Sequence, out_dir, groups: Mapping[str, Sequence[str]] | None = None,
+                  notes: Sequence[str] = ()) -> None:
+    """Assemble Table 7.1 from the per-shape JSON files and write ``table_7_1.{csv,md}``."""
+    import json
+    from pathlib import Path
+
+    summaries, derived = [], []
+    for path in error_jsons:
+        payload = json.loads(Path(path).read_text())
+        if payload.get("derived_frames"):
+            derived.append(payload["ours"]["shape"])
+        summaries += [payload[m] for m in ("ours", "authors") if m in payload]
+    frame = table_7_1(summaries, groups)
+    extra = [f"{', '.join(derived)}: irregular frames are DERIVED from the authors' SR frames (SOURCES.md 1d), "
+             "so the authors' SR error there is ~0 by construction."] if derived else []
+    write_table_7_1(frame, out_dir, notes=list(notes) + extra)

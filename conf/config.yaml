@@ -11,6 +11,7 @@ defaults:
   - tracking: sqlite
   - _self_
   - optional experiment: null
+  - override hydra/job_logging: stdout  # no <job>.log file in the working directory
 
 hydra:
   run:
@@ -18,17 +19,3 @@ hydra:
   output_subdir: null
   job:
     chdir: false
-  job_logging:
-    version: 1
-    formatters:
-      simple:
-        format: "%(asctime)s %(levelname)s %(name)s: %(message)s"
-    handlers:
-      console:
-        class: logging.StreamHandler
-        formatter: simple
-        stream: ext://sys.stderr
-    root:
-      level: INFO
-      handlers: [console]
-    disable_existing_loggers: false

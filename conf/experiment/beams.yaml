@@ -16,4 +16,4 @@ table:
     - "BEAMS is generated here as a stand-in for the unavailable TRUCK data: the thesis numbers are for TRUCK and only indicative."
 train:
   epochs: 30
-  batch_size: 32
+  batch_size: 64

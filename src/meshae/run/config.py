@@ -33,6 +33,7 @@ __all__ = [
     "config_hash",
     "flatten",
     "experiment_names",
+    "dataset_available",
     "RunSpec",
     "run_plan",
 ]
@@ -174,6 +175,27 @@ def flatten(tree: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
         else:
             flat[name] = value
     return flat
+
+
+def dataset_available(dataset: str, overrides: Sequence[str] = ()) -> bool:
+    """Whether ``conf/dataset/<dataset>.yaml`` can be loaded here: generated datasets always,
+    real ones when their folder exists (shared data folder or ``data/raw``)."""
+    cfg = compose_config([f"dataset={dataset}", *overrides])
+    if not cfg.dataset.real_data:
+        return True
+    from meshae.datasets.registry import DATASETS, default_root
+
+    params = OmegaConf.to_container(cfg.dataset.params, resolve=True)
+    if params.get("root") is not None:
+        return Path(params["root"]).is_dir()
+    folder = DATASETS[cfg.dataset.loader].data_folder if cfg.dataset.loader in DATASETS else None
+    if folder is None:
+        return True
+    try:
+        default_root(folder)
+    except FileNotFoundError:
+        return False
+    return True
 
 
 def experiment_names() -> list[str]:

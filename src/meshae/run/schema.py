@@ -121,6 +121,8 @@ class Config:
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
     table: TableConfig = field(default_factory=TableConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)
+    # Free-form groups of other stages (conf/remesh/ of the remeshing study): typed by their owners.
+    remesh: Optional[Dict[str, Any]] = None
 
 
 def register_schemas() -> None:

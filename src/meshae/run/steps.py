@@ -190,10 +190,15 @@ def evaluate_step(cfg: DictConfig) -> Path:
 
 
 def summary_paths(cfg: DictConfig, overrides: Sequence[str] = ()) -> list[Path]:
-    """``summary.json`` of every run of ``cfg.table`` (:func:`meshae.run.config.run_plan`)."""
+    """``summary.json`` of every run of ``cfg.table`` (:func:`meshae.run.config.run_plan`).
+
+    The plan is composed afresh from the experiment file with ``overrides`` and this config's
+    ``paths.results`` (the only other value the paths depend on).
+    """
     from meshae.run.config import run_plan
 
-    return [Path(spec.eval_dir) / "summary.json" for spec in run_plan(cfg.table.name, overrides)]
+    plan = run_plan(cfg.table.name, [f"paths.results={cfg.paths.results}", *overrides])
+    return [Path(spec.eval_dir) / "summary.json" for spec in plan]
 
 
 def table_step(cfg: DictConfig, summaries: Sequence[str | Path] | None = None, overrides: Sequence[str] = ()) -> Path:

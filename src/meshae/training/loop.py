@@ -182,6 +182,7 @@ def train_model(
     fingerprint: str = "",
     callbacks: Sequence[EpochCallback] = (),
     description: str = "train",
+    reinitialize: bool = True,
 ) -> TrainResult:
     """Fit ``model`` on the training frames ``(T, n, 3)``; the model is left on the device.
 
@@ -196,6 +197,9 @@ def train_model(
         callbacks: called as ``callback(epoch, {"train_loss": ...})`` after every epoch
             (epochs count from 1).
         description: label of the progress bar and of error messages.
+        reinitialize: re-draw the initial weights (every submodule's ``reset_parameters``) after
+            seeding, so that the seed alone fixes the initialization whatever the global RNG
+            state was when the model was built; False keeps given weights (fine-tuning).
 
     Raises:
         TrainingDivergedError: the loss became NaN/inf (message names epoch and batch).
@@ -204,6 +208,10 @@ def train_model(
         torch.set_num_threads(settings.threads)
     device = resolve_device(settings.device)
     seed_everything(settings.seed)
+    if reinitialize:
+        for module in model.modules():
+            if module is not model and hasattr(module, "reset_parameters"):
+                module.reset_parameters()
     model.to(device)
     data = _as_tensor(train_vertices, device)
     model.check_input(data)
@@ -215,7 +223,9 @@ def train_model(
         return _fit_closed_form(model, data, settings, checkpoint_path, fingerprint, callbacks, device)
 
     model.setup(data)
-    optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr, weight_decay=settings.weight_decay)
+    # the fused kernel is several times faster than the per-tensor loop on CPU as on CUDA
+    optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr, weight_decay=settings.weight_decay,
+                                 fused=device.type in ("cpu", "cuda"))
     result = TrainResult(device=str(device))
     start_epoch = 0
     if checkpoint_path is not None and checkpoint_path.exists():

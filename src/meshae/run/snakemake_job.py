@@ -1,0 +1,73 @@
+"""The body of the workflow's thin scripts (``workflow/scripts/<stage>.py``).
+
+A Snakemake job of stage ``prepare`` / ``train`` / ``evaluate`` / ``table`` composes its
+config from the job's wildcards, threads and the workflow's ``config["overrides"]`` — the same
+composition as the console scripts — and runs the stage's function of :mod:`meshae.run.steps`,
+with everything it prints or logs going to the job's log file.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import sys
+from pathlib import Path
+from typing import Any, Iterator
+
+__all__ = ["job_overrides", "run_job"]
+
+STAGES = ("prepare", "train", "evaluate", "table")
+
+
+def job_overrides(stage: str, wildcards: Any, threads: int, workflow_config: dict) -> list[str]:
+    """Hydra overrides of one job (the wildcards name experiment, dataset, model, seed)."""
+    if stage not in STAGES:
+        raise ValueError(f"stage must be one of {STAGES}, got {stage!r}")
+    overrides = [f"paths.results={workflow_config['results'].rstrip('/')}"]
+    names = dict(wildcards.items()) if hasattr(wildcards, "items") else dict(wildcards)
+    if "table" in names:
+        overrides.append(f"experiment={names['table']}")
+    if "dataset" in names:
+        overrides.append(f"dataset={names['dataset']}")
+    if "model" in names:
+        overrides.append(f"model={names['model']}")
+    if "seed" in names:
+        overrides.append(f"train.seed={names['seed']}")
+    if stage in ("train", "evaluate"):
+        overrides += [f"train.threads={threads}", "train.progress=false"]
+    return overrides + list(workflow_config.get("overrides", []))
+
+
+@contextlib.contextmanager
+def _logging_to(path: str | None) -> Iterator[None]:
+    if path is None:
+        yield
+        return
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "a", buffering=1) as handle, contextlib.redirect_stdout(handle), contextlib.redirect_stderr(handle):
+        logging.basicConfig(stream=handle, level=logging.INFO, force=True,
+                            format="%(asctime)s %(levelname)s %(name)s: %(message)s")
+        yield
+
+
+def run_job(smk: Any, stage: str) -> None:
+    """Run ``stage`` for the Snakemake job object ``smk`` (the ``snakemake`` of a script)."""
+    from meshae.run.config import compose_config
+    from meshae.run import steps
+
+    log_path = smk.log[0] if len(smk.log) else None
+    with _logging_to(log_path):
+        overrides = job_overrides(stage, smk.wildcards, smk.threads, smk.config)
+        logging.getLogger("meshae").info("%s: overrides %s", stage, overrides)
+        cfg = compose_config(overrides)
+        try:
+            if stage == "table":
+                steps.table_step(cfg, summaries=list(smk.input))
+            else:
+                getattr(steps, f"{stage}_step")(cfg)
+        except Exception:
+            logging.getLogger("meshae").exception("%s failed", stage)
+            raise
+    for output in smk.output:
+        if not Path(output).exists():
+            sys.exit(f"{stage}: expected output {output} was not written (config paths and rule outputs disagree)")

@@ -1,0 +1,81 @@
+"""Hydra configuration: every experiment composes, wrong keys/types fail naming the path,
+stage hashes react only to what their stage depends on."""
+
+from __future__ import annotations
+
+import pytest
+
+from meshae.run.config import ConfigError, compose_config, config_hash, experiment_names, flatten, run_plan
+
+THESIS_TABLES = {"table_8_2": "8.2", "table_8_3": "8.3", "table_8_4": "8.4", "table_8_5": "8.5"}
+
+
+def test_every_experiment_file_composes_with_each_of_its_runs():
+    names = experiment_names()
+    assert {"syn", "beams", "gallop", "smoke", *THESIS_TABLES} <= set(names)
+    for name in names:
+        if name == "table_7_1":  # the remeshing study's table, not a reconstruction table
+            continue
+        plan = run_plan(name)  # composes experiment x dataset x model; checks table.name == file name
+        cfg = compose_config([f"experiment={name}"])
+        assert cfg.table.name == name and cfg.tracking.experiment == name
+        assert {spec.dataset for spec in plan} == set(cfg.table.datasets)
+        assert {spec.model for spec in plan} == set(cfg.table.models)
+        for spec in plan:
+            assert spec.run_dir.endswith(f"train/{name}/{spec.dataset}/{spec.model}/seed{spec.seed}")
+        if name in THESIS_TABLES:
+            assert cfg.table.thesis_table == THESIS_TABLES[name]
+
+
+def test_run_plan_counts_and_seed_independent_pca():
+    plan = run_plan("syn")
+    assert sorted((s.model, s.seed) for s in plan) == [("fc_ae", 0), ("fc_ae", 1), ("fc_ae", 2), ("pca", 0)]
+    assert len({s.config_hash for s in plan}) == 4
+    gallop = compose_config(["experiment=table_8_2", "model=pca"])
+    assert gallop.model.latent_dim == gallop.dataset.latent_dim == 16  # hr from the dataset
+    assert list(gallop.dataset.params.animals) == ["horse", "camel", "elephant"]
+    no_elephant = compose_config(["dataset=gallop_no_elephant"])
+    assert list(no_elephant.dataset.params.animals) == ["horse", "camel"] and no_elephant.dataset.loader == "gallop"
+
+
+@pytest.mark.parametrize(
+    "overrides, path",
+    [
+        (["train.epochs=abc"], "train.epochs"),
+        (["model=fc_ae", "model.hidden=[a]"], r"model.hidden\[0\]"),
+        (["model.hiden=3"], "model.hiden"),
+        (["+train.foo=1"], "train.foo"),
+        (["dataset.latent_dim=1.5"], "dataset.latent_dim"),
+        (["train.device=gpu"], "train.device"),
+        (["dataset.normalization.mode=global"], "dataset.normalization.mode"),
+    ],
+)
+def test_wrong_key_or_type_fails_with_the_config_path(overrides, path):
+    with pytest.raises(ConfigError, match=path):
+        compose_config(overrides)
+
+
+def test_unknown_group_option_lists_the_available_ones():
+    with pytest.raises(ConfigError, match=r"Could not find 'dataset/nope'(.|\n)*gallop"):
+        compose_config(["dataset=nope"])
+
+
+def test_stage_hashes_change_only_with_what_the_stage_depends_on():
+    base = compose_config(["experiment=syn", "model=fc_ae"])
+    hashes = {stage: config_hash(base, stage) for stage in ("prepare", "train", "evaluate", "table")}
+
+    def changed(overrides):
+        cfg = compose_config(["experiment=syn", "model=fc_ae", *overrides])
+        return {stage for stage, value in hashes.items() if config_hash(cfg, stage) != value}
+
+    assert changed([]) == set()
+    assert changed(["model.hidden=[64]"]) == {"train", "evaluate"}
+    assert changed(["dataset.params.noise_std=0.2"]) == {"prepare", "train", "evaluate"}
+    assert changed(["dataset.shape_key=[alpha]"]) == {"evaluate"}
+    assert changed(["train.progress=false", "train.threads=2", "paths.results=/elsewhere"]) == set()
+    assert changed(["table.title=other"]) == {"table"}
+
+
+def test_flatten_for_mlflow_params():
+    flat = flatten({"train": {"lr": 0.001, "seed": 1}, "model": {"hidden": [8, 4]}, "empty": {}})
+    assert flat == {"train.lr": 0.001, "train.seed": 1, "model.hidden": "[8, 4]", "empty": "{}"}

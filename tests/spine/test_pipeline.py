@@ -1,0 +1,134 @@
+"""Tiny end-to-end prepare -> train -> evaluate -> table in a temp dir (CPU, 2 epochs),
+with the MLflow run's params, metrics and artifacts checked; two concurrent training
+processes logging to one fresh SQLite store both land."""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import textwrap
+import time
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from meshae.run.config import compose_config
+from meshae.run.steps import evaluate_step, prepare_step, table_step, train_step
+
+TINY = ["experiment=smoke", "train.device=cpu"]
+
+
+def _cfg(results: Path, *overrides: str):
+    return compose_config([*TINY, f"paths.results={results}", *overrides])
+
+
+@pytest.mark.slow
+def test_tiny_end_to_end_and_mlflow_contents(tmp_path):
+    from mlflow.tracking import MlflowClient
+
+    prepare_step(_cfg(tmp_path))
+    index = json.loads((tmp_path / "prepare/syn/index.json").read_text())
+    assert index["sequences"] == ["syn"] and index["info"]["params"]["n_grid"] == 6
+    for model in ("pca", "fc_ae"):
+        cfg = _cfg(tmp_path, f"model={model}")
+        run_json = train_step(cfg)
+        evaluate_step(cfg)
+        run_dir = tmp_path / f"train/smoke/syn/{model}/seed0"
+        assert run_json == run_dir / "run.json" and (run_dir / "model.pt").exists()
+        assert not (run_dir / "resume").exists()  # resume checkpoints are removed once done
+    summary = json.loads((tmp_path / "evaluate/smoke/syn/pca/seed0/summary.json").read_text())
+    per_shape = pd.read_csv(tmp_path / "evaluate/smoke/syn/pca/seed0/per_shape.csv")
+    assert summary["groups"]["syn"]["n_shapes"] == len(per_shape) == 9  # 25% of 36 shapes
+    assert summary["groups"]["syn"]["mean"] == pytest.approx(per_shape["rec_err"].mean())
+    fc = json.loads((tmp_path / "evaluate/smoke/syn/fc_ae/seed0/summary.json").read_text())
+    assert fc["groups"]["syn"]["mean"] > 0
+
+    table = table_step(_cfg(tmp_path))
+    text = table.read_text()
+    assert table == tmp_path / "tables/smoke.md" and "| PCA" in text and "| FC-AE" in text
+    csv = pd.read_csv(tmp_path / "tables/smoke.csv", index_col=0)
+    assert float(csv.loc["FC-AE", "syn"]) == pytest.approx(fc["groups"]["syn"]["mean"] * 100, rel=1e-2)
+
+    client = MlflowClient(tracking_uri=f"sqlite:///{tmp_path / 'mlflow.db'}")
+    experiment = client.get_experiment_by_name("smoke")
+    runs = client.search_runs([experiment.experiment_id])
+    assert sorted(r.info.run_name for r in runs) == ["fc_ae-syn-seed0", "pca-syn-seed0"]
+    fc_run = next(r for r in runs if r.info.run_name == "fc_ae-syn-seed0")
+    assert fc_run.data.params["train.epochs"] == "2" and fc_run.data.params["model.hidden"] == "[128]"
+    assert fc_run.data.params["dataset.params.n_grid"] == "6"
+    history = client.get_metric_history(fc_run.info.run_id, "train_loss/syn")
+    assert [m.step for m in history] == [1, 2]
+    assert fc_run.data.metrics["rec_err_mean/syn"] == pytest.approx(fc["groups"]["syn"]["mean"])
+    artifacts = {a.path for a in client.list_artifacts(fc_run.info.run_id)}
+    assert {"model.pt", "config.yaml", "evaluation"} <= artifacts
+    assert {a.path for a in client.list_artifacts(fc_run.info.run_id, "evaluation")} == {
+        "evaluation/per_shape.csv", "evaluation/summary.json"}
+
+
+_WORKER = textwrap.dedent(
+    """
+    import sys, time
+    from pathlib import Path
+    import mlflow.tracking, torch  # import first, so that both processes hit the fresh store together
+    from meshae.run.config import compose_config
+    from meshae.run.steps import train_step
+    results, seed = Path(sys.argv[1]), sys.argv[2]
+    cfg = compose_config(["experiment=smoke", "model=fc_ae", "train.device=cpu", f"train.seed={seed}",
+                          f"paths.results={results}", "train.epochs=3"])
+    (results / f"ready-{seed}").touch()
+    while not (results / "go").exists():
+        time.sleep(0.01)
+    train_step(cfg)
+    """
+)
+
+
+def test_retry_survives_database_is_locked_and_reraises_other_errors():
+    import sqlite3
+
+    from meshae.run.tracking import with_retry
+
+    calls = {"n": 0}
+
+    def flaky():
+        calls["n"] += 1
+        if calls["n"] < 3:
+            raise sqlite3.OperationalError("database is locked")
+        return "ok"
+
+    assert with_retry(flaky, "test", base_delay=0.001) == "ok" and calls["n"] == 3
+    with pytest.raises(KeyError):
+        with_retry(lambda: {}["missing"], "test", base_delay=0.001)
+    with pytest.raises(sqlite3.OperationalError):
+        with_retry(lambda: (_ for _ in ()).throw(sqlite3.OperationalError("database is locked")), "test",
+                   attempts=2, base_delay=0.001)
+
+
+@pytest.mark.slow
+def test_two_concurrent_trainings_both_land_in_one_fresh_sqlite_store(tmp_path):
+    from mlflow.tracking import MlflowClient
+
+    prepare_step(_cfg(tmp_path))
+    env = {**os.environ, "PYTHONWARNINGS": "ignore"}
+    workers = [subprocess.Popen([sys.executable, "-c", _WORKER, str(tmp_path), str(seed)], env=env,
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True) for seed in (0, 1)]
+    deadline = time.monotonic() + 240
+    while not all((tmp_path / f"ready-{seed}").exists() for seed in (0, 1)):
+        assert time.monotonic() < deadline and all(w.poll() is None for w in workers), "workers did not start"
+        time.sleep(0.05)
+    (tmp_path / "go").touch()
+    outputs = [worker.communicate(timeout=300)[0] for worker in workers]
+    for worker, output in zip(workers, outputs):
+        assert worker.returncode == 0, output[-3000:]
+    client = MlflowClient(tracking_uri=f"sqlite:///{tmp_path / 'mlflow.db'}")
+    experiments = [e for e in client.search_experiments() if e.name == "smoke"]
+    assert len(experiments) == 1  # created once despite the race
+    runs = client.search_runs([experiments[0].experiment_id])
+    assert sorted(r.info.run_name for r in runs) == ["fc_ae-syn-seed0", "fc_ae-syn-seed1"]
+    for run in runs:
+        assert run.info.status == "FINISHED"
+        assert len(client.get_metric_history(run.info.run_id, "train_loss/syn")) == 3
+        assert run.data.params["train.seed"] in ("0", "1")

@@ -1,0 +1,68 @@
+# Helper functions shared by the workflow files, and nothing else: run plans, hashes, data availability.
+
+import functools
+import sys
+from pathlib import Path
+
+RESULTS = config["results"].rstrip("/")
+EXPERIMENTS = sorted(p.stem for p in Path("conf/experiment").glob("*.yaml"))
+# The generic `table` job builds every table except the external ones.
+RECONSTRUCTION_TABLE = "(?!(?:{})$)[A-Za-z0-9_]+".format("|".join(config["external_tables"]) or "\\b\\B")
+
+
+@functools.lru_cache(maxsize=None)
+def run_plan(table):
+    """The runs of conf/experiment/<table>.yaml with their paths (meshae.run.config.run_plan)."""
+    from meshae.run.config import run_plan as plan
+
+    return tuple(plan(table, [*config["overrides"], f"paths.results={RESULTS}"]))
+
+
+def run_spec(wildcards):
+    """The RunSpec of a train/evaluate job's wildcards."""
+    for spec in run_plan(wildcards.table):
+        if (spec.dataset, spec.model, str(spec.seed)) == (wildcards.dataset, wildcards.model, wildcards.seed):
+            return spec
+    raise ValueError(f"{wildcards.dataset}/{wildcards.model}/seed{wildcards.seed} is not a run of table {wildcards.table}")
+
+
+@functools.lru_cache(maxsize=None)
+def prepare_hash(dataset):
+    """Config hash of the prepare stage of a dataset."""
+    from meshae.run.config import compose_config, config_hash
+
+    return config_hash(compose_config([f"dataset={dataset}", *config["overrides"]]), "prepare")
+
+
+@functools.lru_cache(maxsize=None)
+def table_hash(table):
+    """Config hash of a table's own settings (title, columns, scale, ...)."""
+    from meshae.run.config import compose_config, config_hash
+
+    return config_hash(compose_config([f"experiment={table}", *config["overrides"]]), "table")
+
+
+@functools.lru_cache(maxsize=None)
+def data_available(dataset):
+    """False when a real-data dataset's files are absent (generated datasets are always there)."""
+    from meshae.run.config import dataset_available
+
+    return dataset_available(dataset, config["overrides"])
+
+
+def available_tables(tables):
+    """The tables whose datasets are all available; say which are skipped and why."""
+    keep = []
+    for table in tables:
+        missing = sorted({spec.dataset for spec in run_plan(table) if not data_available(spec.dataset)})
+        if missing:
+            print(f"meshae: skipping table {table}: no data for {', '.join(missing)}", file=sys.stderr)
+        else:
+            keep.append(table)
+    return keep
+
+
+def external_tables():
+    """Tables built by another rule file (config["external_tables"]) whose rule file is present."""
+    rules_dir = Path(workflow.basedir, "rules")
+    return [name for name, rule_file in config["external_tables"].items() if (rules_dir / rule_file).exists()]

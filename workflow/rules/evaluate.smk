@@ -1,0 +1,23 @@
+# Stage 3: reconstruct the test split of one run; RecErr (eq. 8.1) per shape + summary.
+
+
+rule evaluate:
+    input:
+        prepared=f"{RESULTS}/prepare/{{dataset}}/index.json",
+        model=f"{RESULTS}/train/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/model.pt",
+        run=f"{RESULTS}/train/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/run.json",
+    output:
+        summary=f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/summary.json",
+        per_shape=f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/per_shape.csv",
+    params:
+        config_hash=lambda wildcards: run_spec(wildcards).evaluate_hash,
+    log:
+        f"{RESULTS}/logs/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}.log",
+    threads: config["threads"]["evaluate"]
+    resources:
+        mem_mb=8000,
+        runtime=60,
+    conda:
+        "../../environment.yml"
+    script:
+        "../scripts/evaluate.py"

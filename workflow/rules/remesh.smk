@@ -133,6 +133,10 @@ rule remesh_errors:
                              frame_stride=params.frame_stride)
 
 
+# The generic reconstruction `table` rule must never claim Table 7.1 (it has no run plan).
+ruleorder: table_7_1_md > table
+
+
 rule table_7_1_md:
     input:
         lambda wildcards: [f"{RESULTS}/remesh/errors/{dataset}/{shape}.json" for dataset, shape, _ in _remesh_shapes()],

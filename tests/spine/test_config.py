@@ -4,9 +4,13 @@ stage hashes react only to what their stage depends on."""
 from __future__ import annotations
 
 import pytest
+import yaml
+
+from meshae.paths import project_root
 
 from meshae.run.config import ConfigError, compose_config, config_hash, experiment_names, flatten, run_plan
 
+EXTERNAL = set(yaml.safe_load((project_root() / "workflow/config.yaml").read_text())["external_tables"])
 THESIS_TABLES = {"table_8_2": "8.2", "table_8_3": "8.3", "table_8_4": "8.4", "table_8_5": "8.5"}
 
 
@@ -14,7 +18,7 @@ def test_every_experiment_file_composes_with_each_of_its_runs():
     names = experiment_names()
     assert {"syn", "beams", "gallop", "smoke", *THESIS_TABLES} <= set(names)
     for name in names:
-        if name == "table_7_1":  # the remeshing study's table, not a reconstruction table
+        if name in EXTERNAL:  # built by another rule file (the remeshing study), not a reconstruction table
             continue
         plan = run_plan(name)  # composes experiment x dataset x model; checks table.name == file name
         cfg = compose_config([f"experiment={name}"])
@@ -25,6 +29,21 @@ def test_every_experiment_file_composes_with_each_of_its_runs():
             assert spec.run_dir.endswith(f"train/{name}/{spec.dataset}/{spec.model}/seed{spec.seed}")
         if name in THESIS_TABLES:
             assert cfg.table.thesis_table == THESIS_TABLES[name]
+
+
+def test_an_experiment_may_not_change_shared_prepared_data(tmp_path, monkeypatch):
+    import shutil
+
+    from meshae.run.config import CONF_DIR_ENV, config_dir
+
+    conf = tmp_path / "conf"
+    shutil.copytree(config_dir(), conf)
+    (conf / "experiment/bad.yaml").write_text(
+        "# @package _global_\ntable:\n  name: bad\n  datasets: [syn]\n  models: [pca]\n"
+        "dataset:\n  params:\n    n_grid: 5\n")
+    monkeypatch.setenv(CONF_DIR_ENV, str(conf))
+    with pytest.raises(ConfigError, match=r"changes dataset.loader/params of 'syn'.*conf/dataset/<variant>.yaml"):
+        run_plan("bad")
 
 
 def test_run_plan_counts_and_seed_independent_pca():

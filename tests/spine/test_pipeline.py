@@ -30,38 +30,38 @@ def test_tiny_end_to_end_and_mlflow_contents(tmp_path):
     from mlflow.tracking import MlflowClient
 
     prepare_step(_cfg(tmp_path))
-    index = json.loads((tmp_path / "prepare/syn/index.json").read_text())
-    assert index["sequences"] == ["syn"] and index["info"]["params"]["n_grid"] == 6
+    index = json.loads((tmp_path / "prepare/syn_tiny/index.json").read_text())
+    assert index["sequences"] == ["syn"] and index["info"]["params"]["n_grid"] == 6  # syn_tiny
     for model in ("pca", "fc_ae"):
         cfg = _cfg(tmp_path, f"model={model}")
         run_json = train_step(cfg)
         evaluate_step(cfg)
-        run_dir = tmp_path / f"train/smoke/syn/{model}/seed0"
+        run_dir = tmp_path / f"train/smoke/syn_tiny/{model}/seed0"
         assert run_json == run_dir / "run.json" and (run_dir / "model.pt").exists()
         assert not (run_dir / "resume").exists()  # resume checkpoints are removed once done
-    summary = json.loads((tmp_path / "evaluate/smoke/syn/pca/seed0/summary.json").read_text())
-    per_shape = pd.read_csv(tmp_path / "evaluate/smoke/syn/pca/seed0/per_shape.csv")
-    assert summary["groups"]["syn"]["n_shapes"] == len(per_shape) == 9  # 25% of 36 shapes
-    assert summary["groups"]["syn"]["mean"] == pytest.approx(per_shape["rec_err"].mean())
-    fc = json.loads((tmp_path / "evaluate/smoke/syn/fc_ae/seed0/summary.json").read_text())
-    assert fc["groups"]["syn"]["mean"] > 0
+    summary = json.loads((tmp_path / "evaluate/smoke/syn_tiny/pca/seed0/summary.json").read_text())
+    per_shape = pd.read_csv(tmp_path / "evaluate/smoke/syn_tiny/pca/seed0/per_shape.csv")
+    assert summary["groups"]["syn_tiny"]["n_shapes"] == len(per_shape) == 9  # 25% of 36 shapes
+    assert summary["groups"]["syn_tiny"]["mean"] == pytest.approx(per_shape["rec_err"].mean())
+    fc = json.loads((tmp_path / "evaluate/smoke/syn_tiny/fc_ae/seed0/summary.json").read_text())
+    assert fc["groups"]["syn_tiny"]["mean"] > 0
 
     table = table_step(_cfg(tmp_path))
     text = table.read_text()
     assert table == tmp_path / "tables/smoke.md" and "| PCA" in text and "| FC-AE" in text
     csv = pd.read_csv(tmp_path / "tables/smoke.csv", index_col=0)
-    assert float(csv.loc["FC-AE", "syn"]) == pytest.approx(fc["groups"]["syn"]["mean"] * 100, rel=1e-2)
+    assert float(csv.loc["FC-AE", "syn_tiny"]) == pytest.approx(fc["groups"]["syn_tiny"]["mean"] * 100, rel=1e-2)
 
     client = MlflowClient(tracking_uri=f"sqlite:///{tmp_path / 'mlflow.db'}")
     experiment = client.get_experiment_by_name("smoke")
     runs = client.search_runs([experiment.experiment_id])
-    assert sorted(r.info.run_name for r in runs) == ["fc_ae-syn-seed0", "pca-syn-seed0"]
-    fc_run = next(r for r in runs if r.info.run_name == "fc_ae-syn-seed0")
+    assert sorted(r.info.run_name for r in runs) == ["fc_ae-syn_tiny-seed0", "pca-syn_tiny-seed0"]
+    fc_run = next(r for r in runs if r.info.run_name == "fc_ae-syn_tiny-seed0")
     assert fc_run.data.params["train.epochs"] == "2" and fc_run.data.params["model.hidden"] == "[128]"
     assert fc_run.data.params["dataset.params.n_grid"] == "6"
     history = client.get_metric_history(fc_run.info.run_id, "train_loss/syn")
     assert [m.step for m in history] == [1, 2]
-    assert fc_run.data.metrics["rec_err_mean/syn"] == pytest.approx(fc["groups"]["syn"]["mean"])
+    assert fc_run.data.metrics["rec_err_mean/syn_tiny"] == pytest.approx(fc["groups"]["syn_tiny"]["mean"])
     artifacts = {a.path for a in client.list_artifacts(fc_run.info.run_id)}
     assert {"model.pt", "config.yaml", "evaluation"} <= artifacts
     assert {a.path for a in client.list_artifacts(fc_run.info.run_id, "evaluation")} == {
@@ -127,7 +127,7 @@ def test_two_concurrent_trainings_both_land_in_one_fresh_sqlite_store(tmp_path):
     experiments = [e for e in client.search_experiments() if e.name == "smoke"]
     assert len(experiments) == 1  # created once despite the race
     runs = client.search_runs([experiments[0].experiment_id])
-    assert sorted(r.info.run_name for r in runs) == ["fc_ae-syn-seed0", "fc_ae-syn-seed1"]
+    assert sorted(r.info.run_name for r in runs) == ["fc_ae-syn_tiny-seed0", "fc_ae-syn_tiny-seed1"]
     for run in runs:
         assert run.info.status == "FINISHED"
         assert len(client.get_metric_history(run.info.run_id, "train_loss/syn")) == 3

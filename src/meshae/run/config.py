@@ -139,7 +139,9 @@ def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
     * ``prepare``: ``dataset.loader`` and ``dataset.params``.
     * ``train``: dataset, model and train sections without evaluation-only keys
       (``dataset.report_by/report_columns/shape_key``, ``model.eval_batch_size``) and without
-      cosmetics (``train.progress/threads/checkpoint_every``). Also the checkpoint fingerprint.
+      cosmetics (``train.progress/threads/checkpoint_every``); for a ``model.closed_form`` model
+      only ``train.device`` (and the seed unless ``seed_independent``). Also the checkpoint
+      fingerprint.
     * ``evaluate``: the train hash plus the evaluation-only keys.
     * ``table``: the ``table`` section.
     """
@@ -155,6 +157,10 @@ def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
         for section, keys in _COSMETIC.items():
             for key in keys:
                 plain[section].pop(key, None)
+        if plain["model"].get("closed_form"):  # epochs, lr, batches do not enter a closed-form fit
+            plain["train"] = {"device": plain["train"]["device"]}
+            if not plain["model"].get("seed_independent"):
+                plain["train"]["seed"] = cfg.train.seed
         if stage == "train":
             for section, keys in _EVALUATION_ONLY.items():
                 for key in keys:
@@ -239,6 +245,12 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
     for dataset in base.table.datasets:
         for model in base.table.models:
             cfg = compose_config([f"experiment={experiment}", f"dataset={dataset}", f"model={model}", *overrides])
+            plain_cfg = compose_config([f"dataset={dataset}", *overrides])
+            if config_hash(cfg, "prepare") != config_hash(plain_cfg, "prepare"):
+                raise ConfigError(
+                    f"experiment/{experiment}.yaml changes dataset.loader/params of {dataset!r}, but the prepared "
+                    f"data are shared by name (paths.prepared); add a dataset file (conf/dataset/<variant>.yaml) instead"
+                )
             if cfg.dataset.name != dataset or cfg.model.name != model:
                 raise ConfigError(
                     f"dataset/{dataset}.yaml or model/{model}.yaml sets another name "

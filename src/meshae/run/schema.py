@@ -51,11 +51,13 @@ class ModelConfig:
     latent_dim: int = II("dataset.latent_dim")
     eval_batch_size: int = 64
     seed_independent: bool = False  # result does not depend on the seed: tables run one seed
+    closed_form: bool = False  # fitted in closed form: the optimizer settings (train.*) do not matter
 
 
 @dataclass
 class PCAConfig(ModelConfig):
     seed_independent: bool = True  # closed-form SVD fit
+    closed_form: bool = True
 
 
 @dataclass

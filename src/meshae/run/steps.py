@@ -33,7 +33,7 @@ from meshae.utils.atomic import atomic_write_text
 __all__ = ["prepare_step", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths"]
 
 log = logging.getLogger(__name__)
-_MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent")
+_MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent", "closed_form")
 
 
 def make_tracker(cfg: DictConfig) -> Tracker:

@@ -1,0 +1,89 @@
+"""The Snakemake workflow: lint-clean, the default target's DAG, and a tiny real run
+(smoke target) whose second run does nothing and whose config changes re-run only what
+depends on them."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from meshae.paths import project_root
+
+ROOT = project_root()
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "--nolock"]  # --nolock: a user's run may hold the repo's lock
+
+
+def snakemake(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([*SNAKEMAKE, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+
+
+def planned_jobs(output: str) -> dict[str, int]:
+    """``{rule: count}`` from the "Job stats" block of a (dry) run."""
+    stats = output.split("Job stats:", 1)
+    if len(stats) == 1:
+        return {}
+    jobs = {}
+    for line in stats[1].splitlines()[3:]:
+        match = re.match(r"^(\S+)\s+(\d+)$", line.strip())
+        if not match:
+            break
+        if match.group(1) != "total":
+            jobs[match.group(1)] = int(match.group(2))
+    return jobs
+
+
+def test_lint_is_clean():
+    result = snakemake("--lint")
+    output = result.stdout + result.stderr
+    offenders = sorted(set(re.findall(r"^Lints for (?:snakefile (\S+):|rule \S+ \(line \d+, (\S+)\))", output, re.M)))
+    assert result.returncode == 0, f"lints in {[a or b for a, b in offenders]}:\n{output[-4000:]}"
+    assert "Congratulations, your workflow is in a good condition!" in output
+
+
+def test_dry_run_of_the_default_target(tmp_path):
+    result = snakemake("-n", "--config", f"results={tmp_path}")
+    output = result.stdout + result.stderr
+    assert result.returncode == 0, output
+    jobs = planned_jobs(output)
+    gallop = 0 if "skipping table gallop" in output else 1
+    # SYN and BEAMS: PCA once + FC-AE x 3 seeds each; GALLOP: PCA once (when its data are present)
+    assert jobs == {"prepare": 2 + gallop, "train": 8 + gallop, "evaluate": 8 + gallop, "table": 2 + gallop, "all": 1}
+    for table in ("syn", "beams"):
+        assert f"{tmp_path}/tables/{table}.md" in output
+
+
+def test_schema_rejects_a_wrong_workflow_config_key():
+    result = snakemake("-n", "--config", "result=elsewhere")
+    assert result.returncode != 0 and "result" in result.stdout + result.stderr
+
+
+@pytest.mark.slow
+def test_smoke_run_then_nothing_to_do_then_only_affected_jobs(tmp_path):
+    first = snakemake("-c2", "smoke", "--config", f"results={tmp_path}", timeout=600)
+    assert first.returncode == 0, first.stdout[-3000:] + first.stderr[-3000:]
+    assert planned_jobs(first.stdout + first.stderr) == {"prepare": 1, "train": 2, "evaluate": 2, "table": 1, "smoke": 1}
+    table = (tmp_path / "tables/smoke.md").read_text()
+    assert "| PCA" in table and "| FC-AE" in table
+    assert (tmp_path / "logs/train/smoke/syn_tiny/fc_ae/seed0.log").read_text().count("trained fc_ae on syn_tiny") == 1
+    summary = json.loads((tmp_path / "evaluate/smoke/syn_tiny/pca/seed0/summary.json").read_text())
+    assert summary["groups"]["syn_tiny"]["n_shapes"] == 9
+
+    again = snakemake("-c2", "smoke", "--config", f"results={tmp_path}")
+    assert again.returncode == 0 and "Nothing to be done" in again.stdout + again.stderr
+
+    def planned(*overrides: str) -> dict[str, int]:
+        value = "[" + ",".join(f'"{o}"' for o in overrides) + "]"
+        result = snakemake("-n", "smoke", "--config", f"results={tmp_path}", f"overrides={value}")
+        assert result.returncode == 0, result.stderr[-3000:]
+        return planned_jobs(result.stdout + result.stderr)
+
+    # the optimizer setting re-trains the FC-AE only (closed-form PCA does not depend on it)
+    assert planned("train.epochs=3") == {"train": 1, "evaluate": 1, "table": 1, "smoke": 1}
+    # a table setting re-builds the table only; a dataset parameter re-runs everything
+    assert planned("table.title=renamed") == {"table": 1, "smoke": 1}
+    assert planned("dataset.params.noise_std=0.2") == {"prepare": 1, "train": 2, "evaluate": 2, "table": 1, "smoke": 1}

@@ -41,7 +41,7 @@ def test_lint_is_clean():
     result = snakemake("--lint")
     output = result.stdout + result.stderr
     offenders = sorted(set(re.findall(r"^Lints for (?:snakefile (\S+):|rule \S+ \(line \d+, (\S+)\))", output, re.M)))
-    assert result.returncode == 0, f"lints in {[a or b for a, b in offenders]}:\n{output[-4000:]}"
+    assert result.returncode == 0, f"lints in {sorted({a or b for a, b in offenders})}:\n{output[-4000:]}"
     assert "Congratulations, your workflow is in a good condition!" in output
 
 

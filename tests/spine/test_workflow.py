@@ -57,6 +57,16 @@ def test_dry_run_of_the_default_target(tmp_path):
         assert f"{tmp_path}/tables/{table}.md" in output
 
 
+def test_dry_run_of_thesis_leaves_external_tables_to_their_rule(tmp_path):
+    result = snakemake("-n", "thesis", "--config", f"results={tmp_path}")
+    output = result.stdout + result.stderr
+    assert result.returncode == 0 and "Error" not in output, output[-3000:]
+    jobs = planned_jobs(output)
+    assert jobs["thesis"] == 1 and jobs["table"] >= 2  # table_8_4 and table_8_5 need no real data
+    if (ROOT / "workflow/rules/remesh.smk").exists():
+        assert jobs.get("table_7_1_md") == 1 and "table_7_1" not in {k for k in jobs if k == "table"}
+
+
 def test_schema_rejects_a_wrong_workflow_config_key():
     result = snakemake("-n", "--config", "result=elsewhere")
     assert result.returncode != 0 and "result" in result.stdout + result.stderr

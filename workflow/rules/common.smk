@@ -7,7 +7,7 @@ from pathlib import Path
 RESULTS = config["results"].rstrip("/")
 EXPERIMENTS = sorted(p.stem for p in Path("conf/experiment").glob("*.yaml"))
 # The generic `table` job builds every table except the external ones.
-RECONSTRUCTION_TABLE = "(?!(?:{})$)[A-Za-z0-9_]+".format("|".join(config["external_tables"]) or "\\b\\B")
+RECONSTRUCTION_TABLE = r"(?!(?:{})\b)[A-Za-z0-9_]+".format("|".join(config["external_tables"]) or "\\b\\B")
 
 
 @functools.lru_cache(maxsize=None)

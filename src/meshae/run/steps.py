@@ -72,12 +72,12 @@ def train_step(cfg: DictConfig) -> Path:
     Writes ``model.pt``, ``config.yaml`` and ``run.json`` into ``paths.run_dir``. An interrupted
     run with the same config resumes from ``run_dir/resume`` (and continues its MLflow run).
     """
+    check_config(cfg)  # before the slow imports: a bad config fails at once
     from meshae.models import build_model
     from meshae.studies.reconstruction import fit_models
     from meshae.training import TrainSettings, TrainingDivergedError
     from meshae.training.bundle import save_model_bundle
 
-    check_config(cfg)
     run_dir = Path(cfg.paths.run_dir)
     resume_dir = run_dir / "resume"
     fingerprint = config_hash(cfg)
@@ -135,15 +135,14 @@ def evaluate_step(cfg: DictConfig) -> Path:
     Writes ``per_shape.csv`` and ``summary.json`` into ``paths.eval_dir`` and logs the summary
     metrics and both files to the training run in MLflow.
     """
+    check_config(cfg)  # before the slow imports: a bad config fails at once
     import numpy as np
+    import torch
 
     from meshae.studies.reconstruction import per_shape_errors, summarize
     from meshae.training.bundle import load_model_bundle
     from meshae.training.loop import resolve_device
 
-    import torch
-
-    check_config(cfg)
     if cfg.train.threads > 0:
         torch.set_num_threads(cfg.train.threads)
     run_dir, eval_dir = Path(cfg.paths.run_dir), Path(cfg.paths.eval_dir)

@@ -30,10 +30,26 @@ from meshae.run.config import check_config, config_hash, flatten, to_plain
 from meshae.run.tracking import Tracker, default_tracking_uri
 from meshae.utils.atomic import atomic_write_text
 
-__all__ = ["prepare_step", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths"]
+__all__ = ["prepare_step", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths", "code_version"]
 
 log = logging.getLogger(__name__)
 _MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent", "closed_form")
+
+
+def code_version() -> str:
+    """``meshae <version>`` plus the git commit of the checkout, when there is one."""
+    import subprocess
+
+    import meshae
+    from meshae.paths import project_root
+
+    version = f"meshae {meshae.__version__}"
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short=12", "HEAD"], cwd=project_root(), capture_output=True,
+                                text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        commit = ""
+    return f"{version} ({commit})" if commit else version
 
 
 def make_tracker(cfg: DictConfig) -> Tracker:
@@ -89,8 +105,9 @@ def train_step(cfg: DictConfig) -> Path:
     tracker = make_tracker(cfg)
     run_id_file = resume_dir / f"mlflow-run-{fingerprint}.txt"
     resumed_id = run_id_file.read_text().strip() if run_id_file.exists() else None
+    version = code_version()
     tags = {"table": cfg.table.name, "dataset": cfg.dataset.name, "model": cfg.model.name,
-            "seed": str(cfg.train.seed), "config_hash": fingerprint}
+            "seed": str(cfg.train.seed), "config_hash": fingerprint, "code_version": version}
     run_id = tracker.start(f"{cfg.model.name}-{cfg.dataset.name}-seed{cfg.train.seed}", tags=tags, run_id=resumed_id)
     if run_id is not None:
         atomic_write_text(run_id_file, run_id)
@@ -105,12 +122,15 @@ def train_step(cfg: DictConfig) -> Path:
             sequences, build, settings, checkpoint_dir=resume_dir, fingerprint=fingerprint,
             callbacks_for=lambda name: [tracker.epoch_logger(prefix=name)],
         )
-    except (TrainingDivergedError, KeyboardInterrupt):
-        tracker.end("FAILED" if run_id else "FAILED")
+    except KeyboardInterrupt:
+        tracker.end("KILLED")
+        raise
+    except TrainingDivergedError:
+        tracker.end("FAILED")
         raise
     seconds = time.perf_counter() - started
 
-    bundle = save_model_bundle(run_dir / "model.pt", models, info={"config_hash": fingerprint})
+    bundle = save_model_bundle(run_dir / "model.pt", models, info={"config_hash": fingerprint, "code_version": version})
     config_path = atomic_write_text(run_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.create(resolved)))
     final = {f"final_train_loss/{name}": history[-1]["train_loss"] for name, history in histories.items()}
     final["train_seconds"] = seconds
@@ -121,7 +141,8 @@ def train_step(cfg: DictConfig) -> Path:
     tracker.log_artifact(config_path)
     tracker.end()
     info = {"run_id": run_id, "tracking_uri": tracker.uri if tracker.enabled else None,
-            "experiment": cfg.tracking.experiment, "config_hash": fingerprint, "train_seconds": seconds,
+            "experiment": cfg.tracking.experiment, "config_hash": fingerprint, "code_version": version,
+            "train_seconds": seconds,
             "final_train_loss": {name: history[-1]["train_loss"] for name, history in histories.items()}}
     out = _write_json(run_dir / "run.json", info)
     shutil.rmtree(resume_dir, ignore_errors=True)
@@ -166,7 +187,7 @@ def evaluate_step(cfg: DictConfig) -> Path:
     atomic_write_text(csv_path, per_shape.to_csv(index=False))
     summary = {"table": cfg.table.name, "dataset": cfg.dataset.name, "model": cfg.model.name,
                "seed": int(cfg.train.seed), "config_hash": fingerprint, "evaluate_hash": config_hash(cfg, "evaluate"),
-               "groups": groups,
+               "groups": groups, "code_version": code_version(),
                "run_id": run_info.get("run_id"), "overall_mean": float(np.mean(per_shape["rec_err"]))}
     tracker = make_tracker(cfg)
     if tracker.enabled:

@@ -134,3 +134,18 @@ def test_gallop_horse_with_few_iterations(shared_data):
     assert check_semiregular(sr) == []
     assert result.parametrization.sr_distance.max() < 1e-9
     assert result.parametrization.ir_on_sr.n_points == 8431
+
+
+def test_two_components_duplicate_vertices_and_degenerate_faces_are_remeshed():
+    sphere = trimesh.creation.icosphere(3)
+    n = len(sphere.vertices)
+    vertices = np.concatenate([sphere.vertices, sphere.vertices + [3.0, 0, 0], sphere.vertices[:1]])
+    faces = np.concatenate([sphere.faces, sphere.faces + n])
+    faces[faces == 0] = 2 * n  # vertex 0 replaced by a duplicate at the same position
+    faces = np.concatenate([faces, [[1, 1, 2]]])  # and a degenerate face
+    result = remesh_mesh(vertices, faces, {**TINY, "coarsen": {"target_faces": 40}}, use_cache=False)
+    assert check_semiregular(result.sr) == []
+    from meshae.geometry.topology import connected_components
+
+    assert connected_components(result.sr.faces, result.sr.n_vertices)[0] == 2  # both spheres kept
+    assert result.parametrization.sr_distance.max() < 1e-9

@@ -98,3 +98,24 @@ def test_stage_hashes_change_only_with_what_the_stage_depends_on():
 def test_flatten_for_mlflow_params():
     flat = flatten({"train": {"lr": 0.001, "seed": 1}, "model": {"hidden": [8, 4]}, "empty": {}})
     assert flat == {"train.lr": 0.001, "train.seed": 1, "model.hidden": "[8, 4]", "empty": "{}"}
+
+
+def test_model_kwargs_from_typed_and_generic_model_configs(tmp_path, monkeypatch):
+    import shutil
+
+    from meshae.models import build_model
+    from meshae.run.config import CONF_DIR_ENV, config_dir
+    from meshae.run.steps import model_kwargs
+
+    typed = compose_config(["model=fc_ae", "model.hidden=[32, 16]"])
+    assert model_kwargs(typed) == {"hidden": [32, 16], "activation": "elu", "dropout": 0.0}
+    assert model_kwargs(compose_config(["model=pca"])) == {}
+    conf = tmp_path / "conf"
+    shutil.copytree(config_dir(), conf)
+    (conf / "model/new_ae.yaml").write_text(
+        "defaults:\n  - generic_schema\n  - _self_\nname: new_ae\narch: fc_ae\nparams:\n  hidden: [8]\n")
+    monkeypatch.setenv(CONF_DIR_ENV, str(conf))
+    generic = compose_config(["model=new_ae", "+model.params.activation=tanh"])
+    assert model_kwargs(generic) == {"hidden": [8], "activation": "tanh"}
+    model = build_model(generic.model.arch, 153, generic.model.latent_dim, **model_kwargs(generic))
+    assert model.encoder[0].out_features == 8 and type(model.encoder[1]).__name__ == "Tanh"

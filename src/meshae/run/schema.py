@@ -6,7 +6,8 @@ of the wrong type fails at composition with the offending config path in the mes
 
 * ``dataset/`` → :class:`DatasetConfig` (registry loader name + its params, hr, normalization).
 * ``model/`` → :class:`PCAConfig`, :class:`FCAEConfig` (a later model adds its own dataclass
-  here and a ``<model>_schema`` default in its YAML file).
+  to ``MODEL_SCHEMAS`` and a ``<model>_schema`` default in its YAML file — or starts with
+  ``generic_schema``, :class:`GenericModelConfig`, its kwargs under ``params``).
 * ``train/`` → :class:`TrainConfig` (mirrors :class:`meshae.training.TrainSettings`).
 * ``tracking/`` → :class:`TrackingConfig` (MLflow).
 * ``experiment/`` → sets :class:`TableConfig` (one file per thesis table) and overrides others.
@@ -67,7 +68,15 @@ class FCAEConfig(ModelConfig):
     dropout: float = 0.0
 
 
-MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig}
+@dataclass
+class GenericModelConfig(ModelConfig):
+    """For a new model before it has a dataclass of its own: constructor kwargs under ``params``
+    (untyped here; the model's constructor rejects unknown ones)."""
+
+    params: Dict[str, Any] = field(default_factory=dict)
+
+
+MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig, "generic_schema": GenericModelConfig}
 
 
 @dataclass

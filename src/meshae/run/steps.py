@@ -30,7 +30,7 @@ from meshae.run.config import check_config, config_hash, flatten, to_plain
 from meshae.run.tracking import Tracker, default_tracking_uri
 from meshae.utils.atomic import atomic_write_text
 
-__all__ = ["prepare_step", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths", "code_version"]
+__all__ = ["prepare_step", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths", "code_version", "model_kwargs"]
 
 log = logging.getLogger(__name__)
 _MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent", "closed_form")
@@ -50,6 +50,15 @@ def code_version() -> str:
     except (OSError, subprocess.SubprocessError):
         commit = ""
     return f"{version} ({commit})" if commit else version
+
+
+def model_kwargs(cfg: DictConfig) -> dict[str, Any]:
+    """Constructor kwargs of ``cfg.model`` beyond ``n_vertices`` / ``latent_dim`` (the model's own
+    keys, or the ``params`` of a ``generic_schema`` model)."""
+    section = to_plain(cfg, ["model"])["model"]
+    kwargs = {key: value for key, value in section.items() if key not in (*_MODEL_KEYS, "params")}
+    kwargs.update(section.get("params") or {})
+    return kwargs
 
 
 def make_tracker(cfg: DictConfig) -> Tracker:
@@ -99,7 +108,7 @@ def train_step(cfg: DictConfig) -> Path:
     fingerprint = config_hash(cfg)
     resolved = to_plain(cfg)
     settings = TrainSettings(**resolved["train"])
-    model_params = {key: value for key, value in resolved["model"].items() if key not in _MODEL_KEYS}
+    model_params = model_kwargs(cfg)
     sequences = _load_normalized(cfg)
 
     tracker = make_tracker(cfg)

@@ -21,9 +21,14 @@ def test_console_scripts_report_config_errors_with_the_key_and_exit_1(tmp_path):
     assert not any(tmp_path.iterdir())  # nothing written
 
 
-def test_prepare_then_print_composed_config(tmp_path):
+def test_prepare_then_diverging_training_then_print_composed_config(tmp_path):
     prepared = _run("meshae-prepare", "dataset=syn_tiny", f"paths.results={tmp_path}")
     assert prepared.returncode == 0, prepared.stderr
     assert (tmp_path / "prepare/syn_tiny/index.json").exists() and (tmp_path / "prepare/syn_tiny/syn.npz").exists()
+    diverged = _run("meshae-train", "experiment=smoke", "model=fc_ae", "train.lr=1e12", "train.epochs=20",
+                    f"paths.results={tmp_path}", "tracking.enabled=false")
+    assert diverged.returncode == 1
+    assert "FullyConnectedAutoencoder[syn]: loss became nan at epoch 1, batch 2" in diverged.stdout + diverged.stderr
+    assert not (tmp_path / "train/smoke/syn_tiny/fc_ae/seed0/model.pt").exists()
     shown = _run("meshae-train", "experiment=beams", "model=fc_ae", "--cfg", "job")
     assert shown.returncode == 0 and "hidden:\n  - 128" in shown.stdout and "name: beams" in shown.stdout

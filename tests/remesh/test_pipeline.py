@@ -149,3 +149,23 @@ def test_two_components_duplicate_vertices_and_degenerate_faces_are_remeshed():
 
     assert connected_components(result.sr.faces, result.sr.n_vertices)[0] == 2  # both spheres kept
     assert result.parametrization.sr_distance.max() < 1e-9
+
+
+def test_table_7_1_errors_are_rigid_invariant_and_zero_for_the_mesh_itself(sphere_remeshing):
+    from meshae.studies.remeshing import reference_sr_errors, remeshing_errors, summarize_errors, table_7_1
+
+    vertices, faces, _, result = sphere_remeshing
+    angle = np.linspace(0.0, 1.5, 4)
+    rotations = np.stack([[[np.cos(a), 0, np.sin(a)], [0, 1, 0], [-np.sin(a), 0, np.cos(a)]] for a in angle])
+    frames = np.einsum("tij,nj->tni", rotations, vertices) + np.arange(4)[:, None, None]
+    ours = remeshing_errors(frames, faces, result.sr.faces, result.parametrization, shape="ellipsoid")
+    # RecErr (sum of squared distances) of remeshing twice: the template's projection error in every frame
+    expected = (result.parametrization.ir_distance**2).sum()
+    assert np.allclose(ours.errors, expected, rtol=1e-9) and ours.errors[0] > 0
+    assert np.allclose(ours.hausdorff, ours.hausdorff[0], rtol=1e-6)
+    itself = reference_sr_errors(frames, faces, frames, faces, shape="ellipsoid")  # SR = IR: no error
+    assert itself.errors.max() < 1e-20 and itself.hausdorff.max() < 1e-9
+    summary = summarize_errors(ours)
+    assert summary["hausdorff_x_vertices"] == pytest.approx(ours.hausdorff.mean() * len(vertices))
+    table = table_7_1([summary, summarize_errors(itself)])
+    assert table.loc["ellipsoid", "frames"] == 4 and table.loc["ellipsoid", "error (thesis)"] == "–"

@@ -32,6 +32,9 @@ from meshae.geometry.normalize import minmax_params, normalize_to_unit_cube
 from meshae.remesh.parametrize import Parametrization, parametrize, sr_to_ir, transfer_to_frames
 from meshae.studies.tables import load_thesis_numbers, write_table
 
+# Our stand-in datasets and the thesis row they stand in for (shown in brackets).
+THESIS_STAND_INS = {"beams": "truck"}
+
 __all__ = [
     "RemeshingErrors",
     "normalized_frames",
@@ -181,11 +184,15 @@ def table_7_1(
         )
 
     def thesis(setting: str) -> tuple[str, str]:
-        rows = numbers[numbers["setting"] == setting]
+        stand_in = THESIS_STAND_INS.get(setting)
+        rows = numbers[numbers["setting"] == (stand_in or setting)]
         err = rows[rows["metric"] == "vertex_wise_error"]
         haus = rows[rows["metric"] == "hausdorff"]
         err_text = "–" if err.empty else f"{err.iloc[0]['value']} ± {err.iloc[0]['std']} (median {err.iloc[0]['median']})"
-        return err_text, ("–" if haus.empty else str(haus.iloc[0]["value"]))
+        haus_text = "–" if haus.empty else str(haus.iloc[0]["value"])
+        if stand_in and not err.empty:
+            err_text, haus_text = f"{err_text} [{stand_in.upper()}]", f"{haus_text} [{stand_in.upper()}]"
+        return err_text, haus_text
 
     entries = [(shape, {m: by_key.get((shape, m)) for m in ("ours", "authors")}) for shape in shapes]
     for name, members in groups.items():

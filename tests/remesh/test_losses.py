@@ -46,6 +46,8 @@ def test_nearest_squared_distances_match_brute_force():
     brute = torch.cdist(query, reference) ** 2
     assert torch.allclose(distances, brute.min(1).values, atol=1e-6)
     assert torch.equal(index, brute.argmin(1))
+    chunked, chunked_index = L.nearest_squared_distances(query, reference, method="cdist", chunk=64)
+    assert torch.equal(chunked_index, index) and torch.allclose(chunked, distances)
 
 
 def test_surface_samples_lie_on_the_mesh_and_carry_gradients():

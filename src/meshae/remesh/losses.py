@@ -84,17 +84,33 @@ def sample_edge_points(
 
 
 def nearest_squared_distances(
-    query: torch.Tensor, reference: torch.Tensor, reference_tree: cKDTree | None = None
+    query: torch.Tensor,
+    reference: torch.Tensor,
+    reference_tree: cKDTree | None = None,
+    method: str = "auto",
+    chunk: int = 4096,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """For every query point the squared distance to its nearest reference point and its index.
 
-    The search runs on detached positions with a KD-tree (``reference_tree`` may be passed when
-    the reference is fixed, e.g. the irregular mesh's samples); the returned distance
-    ``||q - r_nn(q)||²`` is differentiable in both ``query`` and ``reference``.
+    The search runs on detached positions: with a KD-tree (``method="kdtree"``; a prebuilt
+    ``reference_tree`` may be passed when the reference is fixed) or with ``torch.cdist`` over
+    chunks of ``chunk`` query points (``"cdist"``, memory ``chunk x M``; the default for CUDA
+    tensors, which then never leave the GPU). The returned distance ``||q - r_nn(q)||²`` is
+    differentiable in both ``query`` and ``reference``.
     """
-    tree = reference_tree if reference_tree is not None else cKDTree(reference.detach().cpu().numpy())
-    _, index = tree.query(query.detach().cpu().numpy(), k=1, workers=-1)
-    index = torch.as_tensor(index, dtype=torch.long, device=query.device)
+    if method not in ("auto", "kdtree", "cdist"):
+        raise ValueError(f"nearest_squared_distances: method must be auto|kdtree|cdist, got {method!r}")
+    use_cdist = method == "cdist" or (method == "auto" and query.is_cuda and reference_tree is None)
+    if use_cdist:
+        with torch.no_grad():
+            detached = reference.detach()
+            index = torch.cat([
+                torch.cdist(block, detached).argmin(dim=1) for block in query.detach().split(chunk)
+            ])
+    else:
+        tree = reference_tree if reference_tree is not None else cKDTree(reference.detach().cpu().numpy())
+        _, found = tree.query(query.detach().cpu().numpy(), k=1, workers=-1)
+        index = torch.as_tensor(found, dtype=torch.long, device=query.device)
     return ((query - reference[index]) ** 2).sum(-1), index
 
 

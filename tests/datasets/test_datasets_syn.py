@@ -46,16 +46,47 @@ def test_grid_and_gamma_relation(syn):
     assert 0.14 < residual.std() < 0.16
 
 
-def test_corners_move_by_the_sign_of_their_parameter(syn):
+def test_corners_fold_by_the_sign_and_size_of_their_parameter(syn):
     bary, _ = triangle_grid(16)
     corners = [int(np.argmax(bary[:, k])) for k in range(3)]
     params = np.stack([syn.attributes[k] for k in ("alpha", "beta", "gamma")], 1)
+    # Tip of a region of depth L rolled on a circle of curvature kappa = p * (pi/2) / L.
+    depth = 0.5 * np.sqrt(3) / 2
+    kappa = params * (np.pi / 2) / depth
+    expected_z = np.where(np.abs(kappa) > 0, (1 - np.cos(kappa * depth)) / np.where(kappa == 0, 1, kappa), 0)
     z_corner = syn.vertices[:, corners, 2]
-    np.testing.assert_allclose(z_corner, 0.5 * params, atol=1e-6)  # z = h * p_k at corner k
+    np.testing.assert_allclose(z_corner, expected_z, atol=1e-6)  # stored as float32
     nonzero = np.abs(params) > 1e-3
     assert np.all(np.sign(z_corner[nonzero]) == np.sign(params[nonzero]))
-    # x, y never move: bending is out of plane.
-    np.testing.assert_allclose(syn.vertices[:, :, :2], np.broadcast_to(bary @ TRIANGLE_CORNERS, (625, 153, 2)), atol=1e-6)
+    # |p| = 1 turns the tip by 90 degrees: it rises by L * 2/pi and moves in by L (1 - 2/pi).
+    flat = np.flatnonzero((np.abs(params[:, 0]) == 1.0))
+    np.testing.assert_allclose(np.abs(z_corner[flat, 0]), depth * 2 / np.pi, rtol=1e-6)
+    # The centre region (all b_k <= 1/2) never moves.
+    centre = np.all(bary <= 0.5, axis=1)
+    np.testing.assert_allclose(syn.vertices[:, centre, :2], np.broadcast_to((bary @ TRIANGLE_CORNERS)[centre], (625, centre.sum(), 2)), atol=1e-6)
+    np.testing.assert_allclose(syn.vertices[:, centre, 2], 0.0, atol=1e-12)
+
+
+def test_bending_is_an_isometry(syn):
+    """Rolling onto a cylinder keeps lengths on the surface; a mesh edge becomes the chord of
+    its arc, shorter by at most a factor sinc = 1 - (kappa l)^2 / 24 + ..."""
+    _, faces = triangle_grid(16)
+    edges = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]])
+    lengths = np.linalg.norm(syn.vertices[:, edges[:, 0]] - syn.vertices[:, edges[:, 1]], axis=-1)
+    flat_length = 1 / 16
+    params = np.stack([syn.attributes[k] for k in ("alpha", "beta", "gamma")], 1)
+    kappa_max = np.abs(params).max() * (np.pi / 2) / (0.5 * np.sqrt(3) / 2)
+    bound = (kappa_max * flat_length) ** 2 / 24 * 1.01
+    assert np.all(lengths <= flat_length * (1 + 1e-6))
+    assert np.all(lengths >= flat_length * (1 - bound))
+    assert lengths.min() < flat_length * (1 - bound / 4)  # the corners really are curved
+
+
+def test_shapes_are_nonlinear_in_the_parameters(syn):
+    """A linear bending would make the collection exactly rank 3 (PCA with 3 components exact)."""
+    centred = syn.vertices.reshape(625, -1) - syn.vertices.reshape(625, -1).mean(0)
+    singular = np.linalg.svd(centred, compute_uv=False)
+    assert singular[3] / singular[0] > 1e-2
 
 
 def test_deterministic_by_seed(syn):

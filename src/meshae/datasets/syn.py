@@ -8,16 +8,22 @@ coordinates ``b = ((N-i-j)/N, i/N, j/N)`` with respect to ``(P0, P1, P2)``; vert
 row by row (``j`` outer, ``i`` inner). Faces are counter-clockwise seen from ``+z``:
 "up" triangles ``(i,j) (i+1,j) (i,j+1)`` then "down" triangles ``(i+1,j) (i+1,j+1) (i,j+1)``.
 
-**Bending (our choice; the thesis gives no formula).** Corner ``k`` is bent by its parameter
-``p_k`` (``alpha`` for ``P0``, ``beta`` for ``P1``, ``gamma`` for ``P2``)::
+**Bending (our choice; the thesis gives no formula).** Corner ``k`` is folded up
+(``p_k > 0``) or down (``p_k < 0``) by its parameter ``p_k`` (``alpha`` for ``P0``, ``beta``
+for ``P1``, ``gamma`` for ``P2``), like bending the tip of a sheet of paper: the region beyond
+the fold line ``b_k = fold_at`` (default 0.5, parallel to the opposite edge; the three regions
+are disjoint because at most one barycentric coordinate exceeds 1/2) is rolled onto a cylinder
+of curvature ``kappa_k = p_k * max_bend_angle / L`` with ``L = (1 - fold_at) * H`` the depth of
+the region and ``H = sqrt(3)/2`` the triangle's height. A point at depth ``s = (b_k - fold_at) H``
+beyond the fold line moves to::
 
-    z(b) = h * sum_k p_k * b_k ** 2          (h = bend_height = 0.5)
+    xy' = xy - s u_k + sin(kappa s) / kappa * u_k,     z' = (1 - cos(kappa s)) / kappa
 
-The weight ``b_k^2`` is 1 at corner ``k``, 0 on the opposite edge, and flat (zero slope) there
-too, so each corner region curls smoothly up (``p_k > 0``) or down (``p_k < 0``) while the
-centre (``b = 1/3`` each) moves by only ``h/9 * sum p_k``; ``x`` and ``y`` are unchanged.
-The shape is linear in ``(alpha, beta, gamma)``: three parameters on a noisy plane, which an
-embedding should reveal as an (almost) two-dimensional structure.
+(``u_k``: in-plane unit vector towards corner ``k``), so the tip turns by ``p_k *
+max_bend_angle`` (default 90 degrees at ``|p_k| = 1``). The map is an isometry — edge lengths
+are kept exactly, as for a bent sheet — and it is *nonlinear* in ``(alpha, beta, gamma)``:
+the shapes lie on a curved three-parameter manifold, close to two-dimensional because of
+eq. (7.1), which a linear model (PCA) cannot represent exactly with three components.
 
 **Parameters (eq. 7.1).** ``(alpha, beta)`` run over a ``25 x 25`` grid of equally spaced values
 in ``[-1, 1]^2`` (``alpha`` outer, ``beta`` inner), and
@@ -60,14 +66,27 @@ def triangle_grid(subdivisions: int = SYN_SUBDIVISIONS) -> tuple[np.ndarray, np.
 TRIANGLE_CORNERS = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3.0) / 2.0]])
 
 
-def bend_triangle(params: np.ndarray, bary: np.ndarray, bend_height: float = 0.5) -> np.ndarray:
-    """Vertex positions ``(S, n, 3)`` of triangles bent by ``params (S, 3)`` (module docstring)."""
+def bend_triangle(
+    params: np.ndarray, bary: np.ndarray, max_bend_angle: float = np.pi / 2, fold_at: float = 0.5
+) -> np.ndarray:
+    """Vertex positions ``(S, n, 3)`` of triangles folded by ``params (S, 3)`` (module docstring)."""
+    if not 1.0 / 3.0 <= fold_at < 1.0:
+        raise ValueError(f"fold_at must lie in [1/3, 1) so that the corner regions are disjoint, got {fold_at}")
     params = np.atleast_2d(np.asarray(params, dtype=np.float64))
+    height = np.sqrt(3.0) / 2.0
     xy = bary @ TRIANGLE_CORNERS
-    z = bend_height * params @ (bary**2).T  # (S, n)
+    # u_k: unit vector from the edge opposite corner k towards corner k.
+    opposite_mid = (TRIANGLE_CORNERS.sum(0) - TRIANGLE_CORNERS) / 2.0
+    towards = (TRIANGLE_CORNERS - opposite_mid) / height  # (3, 2)
+    depth = np.clip(bary - fold_at, 0.0, None) * height  # (n, 3): s per corner region
+    kappa = params * max_bend_angle / ((1.0 - fold_at) * height)  # (S, 3)
+    angle = kappa[:, None, :] * depth[None]  # (S, n, 3)
+    # sin(k s)/k and (1 - cos(k s))/k written with sinc so that k -> 0 is exact (no division).
+    along = depth[None] * np.sinc(angle / np.pi)
+    lift = depth[None] * np.sin(angle / 2.0) * np.sinc(angle / (2.0 * np.pi))
     out = np.empty((params.shape[0], bary.shape[0], 3))
-    out[..., :2] = xy
-    out[..., 2] = z
+    out[..., :2] = xy + (along - depth[None]) @ towards
+    out[..., 2] = lift.sum(-1)
     return out
 
 
@@ -89,7 +108,8 @@ def make_syn(
     seed: int = 0,
     noise_std: float = 0.15,
     test_fraction: float = 0.09,
-    bend_height: float = 0.5,
+    max_bend_angle: float = np.pi / 2,
+    fold_at: float = 0.5,
     subdivisions: int = SYN_SUBDIVISIONS,
     clip_gamma: bool = False,
 ) -> list[MeshSequence]:
@@ -100,7 +120,7 @@ def make_syn(
     """
     params, rng = syn_parameters(n_grid, noise_std, seed, clip_gamma)
     bary, faces = triangle_grid(subdivisions)
-    vertices = bend_triangle(params, bary, bend_height)
+    vertices = bend_triangle(params, bary, max_bend_angle, fold_at)
     n = len(params)
     split = np.full(n, "train", dtype=object)
     split[rng.choice(n, size=int(round(test_fraction * n)), replace=False)] = "test"
@@ -117,8 +137,8 @@ def make_syn(
             info={
                 "generator": "meshae.datasets.syn", "thesis": "§7.1.4, eq. (7.1)", "n_grid": n_grid,
                 "seed": seed, "noise_std": noise_std, "test_fraction": test_fraction,
-                "bend_height": bend_height, "subdivisions": subdivisions, "clip_gamma": clip_gamma,
-                "bending": "z = bend_height * sum_k p_k * b_k**2 (b: barycentric, p = alpha, beta, gamma)",
+                "max_bend_angle": max_bend_angle, "fold_at": fold_at, "subdivisions": subdivisions, "clip_gamma": clip_gamma,
+                "bending": "isometric cylindrical fold of each corner region b_k > fold_at, tip angle p_k * max_bend_angle",
             },
         )
     ]

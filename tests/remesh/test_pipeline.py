@@ -169,3 +169,13 @@ def test_table_7_1_errors_are_rigid_invariant_and_zero_for_the_mesh_itself(spher
     assert summary["hausdorff_x_vertices"] == pytest.approx(ours.hausdorff.mean() * len(vertices))
     table = table_7_1([summary, summarize_errors(itself)])
     assert table.loc["ellipsoid", "frames"] == 4 and table.loc["ellipsoid", "error (thesis)"] == "–"
+
+
+def test_gallop_reference_pose_is_a_template_of_the_sequence(shared_data):
+    from meshae.studies.remeshing import gallop_reference_pose
+
+    data = np.load(shared_data / "gallop" / "irregular" / "horse_gallop.npz")
+    reference = gallop_reference_pose(shared_data / "gallop", "horse", data["faces"])
+    assert reference.shape == (8431, 3)
+    with pytest.raises(MeshDataError, match="does not share"):
+        gallop_reference_pose(shared_data / "gallop", "horse", data["faces"][::-1])

@@ -71,7 +71,18 @@ def _remesh_hash(wildcards):
     resolved = RemeshConfig.from_mapping(json.loads(_remesh_config(_remesh_config_name(wildcards))))
     return content_hash(params={"config": resolved.identity(), "code": code_version(),
                                 "data": json.loads(_dataset_params(wildcards.dataset)),
-                                "template_frame": _remesh_table()["template_frame"]})[:12]
+                                "template": _remesh_template(wildcards.dataset)})[:12]
+
+
+def _remesh_template(dataset):
+    """What is remeshed: ("frame", index), or ("reference", index) for GALLOP's reference pose."""
+    table = _remesh_table()
+    kind = table.get("gallop_template", "frame") if dataset == "gallop" else "frame"
+    return [kind, table["template_frame"]] if kind == "reference" else table["template_frame"]
+
+
+def _remesh_template_kind(dataset):
+    return "reference" if dataset == "gallop" and _remesh_table().get("gallop_template") == "reference" else "frame"
 
 
 @contextlib.contextmanager
@@ -97,12 +108,14 @@ rule remesh:
     conda:
         "../../environment.yml"
     run:
+        from meshae.paths import shared_data_dir
         from meshae.studies.remeshing import remesh_shape_job
 
         with _remesh_log(log[0]):
             remesh_shape_job(wildcards.dataset, wildcards.shape, json.loads(_remesh_config(_remesh_config_name(wildcards))),
                              output[0], dataset_params=json.loads(_dataset_params(wildcards.dataset)),
-                             template_frame=_remesh_table()["template_frame"])
+                             template_frame=_remesh_table()["template_frame"],
+                             template=_remesh_template_kind(wildcards.dataset), gallop_root=shared_data_dir() / "gallop")
 
 
 rule remesh_errors:
@@ -130,7 +143,7 @@ rule remesh_errors:
             shape_errors_job(wildcards.dataset, wildcards.shape, input[0], output[0],
                              dataset_params=json.loads(_dataset_params(wildcards.dataset)),
                              authors_root=shared_data_dir() / "gallop", template_frame=_remesh_table()["template_frame"],
-                             frame_stride=params.frame_stride)
+                             template=_remesh_template_kind(wildcards.dataset), frame_stride=params.frame_stride)
 
 
 # The generic reconstruction `table` rule must never claim Table 7.1 (it has no run plan).

@@ -106,19 +106,30 @@ def reference_sr_errors(
     sr_faces: np.ndarray,
     *,
     template_frame: int = 0,
+    template: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
     shape: str = "",
     frames: Sequence[int] | None = None,
 ) -> RemeshingErrors:
     """Errors for given SR frames (e.g. the authors'), frame-aligned with the irregular ones.
 
-    The way back is built as for our remeshing: the irregular template frame's vertices are
-    projected onto the SR template frame (barycentric on the closest SR face).
+    The way back is built as for our remeshing: the irregular template's vertices are projected
+    onto the SR template (barycentric on the closest SR face). The templates are the frames
+    ``template_frame`` of both, or ``template = (ir_vertices, sr_vertices, sr_faces)`` given
+    explicitly (e.g. the reference pose and the authors' SR of it, whose vertex order must be
+    that of the SR frames; ``sr_faces`` may list the same faces in another order).
     """
     ir_frames = np.asarray(ir_frames, dtype=np.float64)
     sr_frames = np.asarray(sr_frames, dtype=np.float64)
     if len(ir_frames) != len(sr_frames):
         raise ValueError(f"reference_sr_errors: {len(ir_frames)} irregular but {len(sr_frames)} SR frames")
-    parametrization = parametrize(sr_frames[template_frame], sr_faces, ir_frames[template_frame], ir_faces)
+    if template is None:
+        parametrization = parametrize(sr_frames[template_frame], sr_faces, ir_frames[template_frame], ir_faces)
+    else:
+        ir_template, sr_template, sr_template_faces = template
+        if np.asarray(sr_template).shape != sr_frames.shape[1:]:
+            raise ValueError(f"reference_sr_errors: SR template has shape {np.asarray(sr_template).shape}, "
+                             f"SR frames have {sr_frames.shape[1:]}")
+        parametrization = parametrize(sr_template, sr_template_faces, ir_template, ir_faces)
     index = np.arange(len(ir_frames)) if frames is None else np.asarray(frames, dtype=np.int64)
     return _errors(ir_frames[index], ir_faces, sr_frames[index], sr_faces, parametrization, shape, "authors", index)
 
@@ -238,21 +249,46 @@ def find_sequence(dataset: str, shape: str, dataset_params: Mapping | None = Non
     return sequences[shape]
 
 
+def gallop_reference_pose(root, animal: str, faces: np.ndarray) -> np.ndarray:
+    """The GALLOP reference pose ``<root>/reference/<a>/<a>-gallop-reference.obj`` (Sumner's
+    coordinates; the parametrization does not depend on the scale), checked to share ``faces``."""
+    from pathlib import Path
+
+    from meshae.datasets.readers import read_mesh
+    from meshae.errors import MeshDataError
+
+    path = Path(root) / "reference" / animal / f"{animal}-gallop-reference.obj"
+    mesh = read_mesh(path)
+    if mesh.faces.shape != np.asarray(faces).shape or not np.array_equal(mesh.faces, faces):
+        raise MeshDataError("reference pose does not share the sequence's faces", path)
+    return mesh.vertices
+
+
+def _template_vertices(sequence, dataset: str, shape: str, template: str, template_frame: int, gallop_root):
+    if template == "frame":
+        return np.asarray(sequence.vertices[template_frame], dtype=np.float64)
+    if template == "reference" and dataset == "gallop":
+        return gallop_reference_pose(gallop_root, shape, sequence.faces)
+    raise ValueError(f"template must be 'frame' (any dataset) or 'reference' (GALLOP), got {template!r} for {dataset}")
+
+
 def remesh_shape_job(
     dataset: str, shape: str, remesh_config: Mapping, out_path, *, dataset_params: Mapping | None = None,
-    template_frame: int = 0,
+    template_frame: int = 0, template: str = "frame", gallop_root=None,
 ) -> None:
-    """Remesh the template frame of one shape (cached by content) and save the result npz."""
+    """Remesh the template of one shape (frame ``template_frame``, or GALLOP's reference pose
+    with ``template="reference"``; cached by content) and save the result npz."""
     from meshae.remesh.pipeline import remesh_mesh, save_remeshing
 
     sequence = find_sequence(dataset, shape, dataset_params)
-    result = remesh_mesh(sequence.vertices[template_frame], sequence.faces, remesh_config, source=f"{dataset}/{shape}")
+    vertices = _template_vertices(sequence, dataset, shape, template, template_frame, gallop_root)
+    result = remesh_mesh(vertices, sequence.faces, remesh_config, source=f"{dataset}/{shape}")
     save_remeshing(result, out_path)
 
 
 def shape_errors_job(
     dataset: str, shape: str, remeshing_path, out_json, *, dataset_params: Mapping | None = None,
-    authors_root=None, template_frame: int = 0, frame_stride: int = 1,
+    authors_root=None, template_frame: int = 0, template: str = "frame", frame_stride: int = 1,
 ) -> None:
     """Per-frame errors of our remeshing (and of the authors' SR frames, GALLOP) as JSON."""
     import json
@@ -270,8 +306,15 @@ def shape_errors_job(
         from meshae.datasets.gallop import load_gallop_semiregular
 
         authors = load_gallop_semiregular(authors_root, [shape])[0]
+        explicit = None
+        if template == "reference":  # their SR of the reference pose ("..._proj2ref_igl.obj")
+            from meshae.datasets.readers import read_mesh
+
+            sr_template = read_mesh(authors.info["template_projected"])
+            explicit = (gallop_reference_pose(authors_root, shape, sequence.faces), sr_template.vertices, sr_template.faces)
         records["authors"] = reference_sr_errors(frames, sequence.faces, authors.vertices, authors.faces,
-                                                 template_frame=template_frame, shape=shape, frames=chosen)
+                                                 template_frame=template_frame, template=explicit, shape=shape,
+                                                 frames=chosen)
     payload = {
         method: {**summarize_errors(r), "errors": r.errors.tolist(), "hausdorff": r.hausdorff.tolist(),
                  "frames": r.frames.tolist()}

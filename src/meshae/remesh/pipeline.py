@@ -33,7 +33,7 @@ from meshae.geometry.mesh import Mesh
 from meshae.geometry.normalize import NormalizationParams, normalize_to_unit_cube
 from meshae.geometry.topology import connected_components
 from meshae.paths import cache_dir
-from meshae.remesh.fit import FitConfig, FitResult, FitTarget, fit_semiregular
+from meshae.remesh.fit import FitConfig, FitTarget, fit_semiregular
 from meshae.remesh.parametrize import BarycentricMap, Parametrization, parametrize, transfer_to_frames
 from meshae.remesh.project import project_to_surface
 from meshae.remesh.subdivide import SemiRegularMesh, check_semiregular, subdivide

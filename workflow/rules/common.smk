@@ -66,3 +66,26 @@ def external_tables():
     """Tables built by another rule file (config["external_tables"]) whose rule file is present."""
     rules_dir = Path(workflow.basedir, "rules")
     return [name for name, rule_file in config["external_tables"].items() if (rules_dir / rule_file).exists()]
+
+
+# Remeshing study (rules/remesh.smk): the plan lives in meshae.run.remesh_jobs.
+
+
+def remesh_shapes():
+    """(dataset, shape, conf/remesh name) of the shapes of Table 7.1 whose data are present."""
+    from meshae.run.remesh_jobs import remesh_shapes as shapes
+
+    return shapes(config["overrides"], gallop_available=data_available("gallop"))
+
+
+def remesh_hash(wildcards):
+    """Config/code/data hash of one remesh job (its params: a change re-runs just that job)."""
+    from meshae.run.remesh_jobs import remesh_hash as job_hash
+
+    return job_hash(wildcards.dataset, wildcards.shape, config["overrides"])
+
+
+def remesh_frame_stride(wildcards):
+    from meshae.run.remesh_jobs import remesh_table
+
+    return remesh_table(config["overrides"])["frame_stride"]

@@ -1,0 +1,148 @@
+"""The remeshing study's workflow jobs (``workflow/rules/remesh.smk``): Table 7.1's plan and
+the bodies of its thin scripts.
+
+The plan comes from ``conf/experiment/table_7_1.yaml`` (which shapes, which ``conf/remesh``
+pipeline config each uses, the template frame) composed with the workflow's overrides; the
+jobs call :mod:`meshae.studies.remeshing`. Everything here is a plain Python call, so the DAG's
+remeshing stages can be run and tested without Snakemake.
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+from meshae.run.snakemake_job import _logging_to
+
+__all__ = [
+    "remesh_table", "remesh_config", "dataset_params", "remesh_shapes", "remesh_config_name",
+    "remesh_hash", "template_kind", "run_remesh_job",
+]
+
+STAGES = ("remesh", "errors", "table")
+
+
+def _container(overrides: Sequence[str], *extra: str) -> Any:
+    """Compose with Table 7.1's experiment always present, so that one list of overrides
+    (``config["overrides"]``, e.g. ``remesh.table.frame_stride=4``) is valid for every part."""
+    from meshae.run.config import compose_config
+
+    return compose_config(["experiment=table_7_1", *extra, *overrides])
+
+
+@functools.lru_cache(maxsize=None)
+def _remesh_table(overrides: tuple[str, ...]) -> dict:
+    from omegaconf import OmegaConf
+
+    cfg = _container(overrides)
+    return OmegaConf.to_container(cfg.remesh.table, resolve=True)
+
+
+def remesh_table(overrides: Sequence[str] = ()) -> dict:
+    """The ``remesh.table`` block of ``conf/experiment/table_7_1.yaml`` after overrides."""
+    return _remesh_table(tuple(overrides))
+
+
+@functools.lru_cache(maxsize=None)
+def _remesh_config(name: str, overrides: tuple[str, ...]) -> str:
+    from omegaconf import OmegaConf
+
+    cfg = _container(overrides, f"+remesh={name}")
+    pipeline = OmegaConf.to_container(cfg.remesh, resolve=True)
+    pipeline.pop("table", None)  # the study's plan, not a pipeline setting
+    return json.dumps(pipeline)
+
+
+def remesh_config(name: str, overrides: Sequence[str] = ()) -> dict:
+    """The resolved pipeline config ``conf/remesh/<name>.yaml`` (a fresh dict per call)."""
+    return json.loads(_remesh_config(name, tuple(overrides)))
+
+
+@functools.lru_cache(maxsize=None)
+def _dataset_params(dataset: str, overrides: tuple[str, ...]) -> str:
+    from omegaconf import OmegaConf
+
+    cfg = _container(overrides, f"dataset={dataset}")
+    return json.dumps(OmegaConf.to_container(cfg.dataset.params, resolve=True))
+
+
+def dataset_params(dataset: str, overrides: Sequence[str] = ()) -> dict:
+    """The registry parameters of ``conf/dataset/<dataset>.yaml``."""
+    return json.loads(_dataset_params(dataset, tuple(overrides)))
+
+
+def remesh_shapes(overrides: Sequence[str] = (), gallop_available: bool = True) -> list[tuple[str, str, str]]:
+    """``(dataset, shape, conf/remesh name)`` of every shape of Table 7.1 whose data are present."""
+    table = remesh_table(overrides)
+    shapes: list[tuple[str, str, str]] = []
+    if gallop_available:
+        shapes += [("gallop", animal, name) for animal, name in table["gallop"].items()]
+    else:
+        print("meshae: Table 7.1 without GALLOP: its real meshes are absent", file=sys.stderr)
+    if table.get("beams"):
+        from meshae.datasets.beams import COMPONENTS
+
+        components = table["beams"].get("components") or [c.name for c in COMPONENTS]
+        shapes += [("beams", component, table["beams"]["config"]) for component in components]
+    return shapes
+
+
+def remesh_config_name(dataset: str, shape: str, overrides: Sequence[str] = ()) -> str:
+    """Which ``conf/remesh`` config remeshes ``dataset/shape`` in Table 7.1."""
+    table = remesh_table(overrides)
+    if dataset == "gallop" and shape in table["gallop"]:
+        return table["gallop"][shape]
+    if dataset == "beams" and table.get("beams"):
+        return table["beams"]["config"]
+    raise ValueError(f"{dataset}/{shape} is not a shape of Table 7.1")
+
+
+def template_kind(dataset: str, overrides: Sequence[str] = ()) -> str:
+    """``"reference"`` (GALLOP's reference pose, when configured) or ``"frame"``."""
+    table = remesh_table(overrides)
+    return "reference" if dataset == "gallop" and table.get("gallop_template") == "reference" else "frame"
+
+
+def remesh_hash(dataset: str, shape: str, overrides: Sequence[str] = ()) -> str:
+    """Hash of everything a remesh job's result depends on (config, code, data, template):
+    the rule's ``params``, so that Snakemake re-runs exactly the jobs it changes."""
+    from meshae.remesh.pipeline import RemeshConfig, code_version
+    from meshae.utils.cache import content_hash
+
+    resolved = RemeshConfig.from_mapping(remesh_config(remesh_config_name(dataset, shape, overrides), overrides))
+    table = remesh_table(overrides)
+    return content_hash(params={
+        "config": resolved.identity(), "code": code_version(), "data": dataset_params(dataset, overrides),
+        "template": (["reference", table["template_frame"]] if template_kind(dataset, overrides) == "reference"
+                     else table["template_frame"]),
+    })[:12]
+
+
+def run_remesh_job(smk: Any, stage: str) -> None:
+    """Body of ``workflow/scripts/remesh_<stage>.py`` for the Snakemake job object ``smk``."""
+    from meshae.paths import shared_data_dir
+    from meshae.studies import remeshing
+
+    if stage not in STAGES:
+        raise ValueError(f"stage must be one of {STAGES}, got {stage!r}")
+    overrides = list(smk.config.get("overrides", []))
+    table = remesh_table(overrides)
+    gallop_root = shared_data_dir() / "gallop"
+    with _logging_to(smk.log[0] if len(smk.log) else None):
+        if stage == "table":
+            beams = [shape for dataset, shape, _ in remesh_shapes(overrides, gallop_available=True) if dataset == "beams"]
+            remeshing.table_7_1_job(list(smk.input), Path(smk.output.md).parent,
+                                    groups={"beams": beams} if beams else None, notes=table["notes"])
+            return
+        dataset, shape = smk.wildcards.dataset, smk.wildcards.shape
+        common = dict(dataset_params=dataset_params(dataset, overrides), template_frame=table["template_frame"],
+                      template=template_kind(dataset, overrides))
+        if stage == "remesh":
+            remeshing.remesh_shape_job(dataset, shape, remesh_config(remesh_config_name(dataset, shape, overrides), overrides),
+                                       smk.output[0], gallop_root=gallop_root, **common)
+        else:
+            remeshing.shape_errors_job(dataset, shape, smk.input[0], smk.output[0], authors_root=gallop_root,
+                                       frame_stride=table["frame_stride"], **common)

@@ -1,0 +1,5 @@
+"""Snakemake job of the remeshing study, stage 'remesh' (see meshae.run.remesh_jobs)."""
+
+from meshae.run.remesh_jobs import run_remesh_job
+
+run_remesh_job(snakemake, "remesh")  # noqa: F821  (snakemake is injected by Snakemake)

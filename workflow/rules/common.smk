@@ -89,3 +89,10 @@ def remesh_frame_stride(wildcards):
     from meshae.run.remesh_jobs import remesh_table
 
     return remesh_table(config["overrides"])["frame_stride"]
+
+
+def remesh_table_notes(wildcards):
+    """Table 7.1's notes (params of its table job, so that editing them rebuilds the table)."""
+    from meshae.run.remesh_jobs import remesh_table
+
+    return remesh_table(config["overrides"])["notes"]

@@ -60,6 +60,8 @@ rule table_7_1_md:
     output:
         md=f"{RESULTS}/tables/table_7_1.md",
         csv=f"{RESULTS}/tables/table_7_1.csv",
+    params:
+        notes=remesh_table_notes,
     log:
         f"{RESULTS}/logs/tables/table_7_1.log",
     threads: 1

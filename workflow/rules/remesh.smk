@@ -50,10 +50,6 @@ rule remesh_errors:
         "../scripts/remesh_errors.py"
 
 
-# The generic reconstruction `table` rule must never claim Table 7.1 (it has no run plan).
-ruleorder: table_7_1_md > table
-
-
 rule table_7_1_md:
     input:
         lambda wildcards: [f"{RESULTS}/remesh/errors/{dataset}/{shape}.json" for dataset, shape, _ in remesh_shapes()],

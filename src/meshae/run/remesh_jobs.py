@@ -15,7 +15,7 @@ import sys
 from pathlib import Path
 from typing import Any, Sequence
 
-from meshae.run.snakemake_job import _logging_to
+from meshae.run.snakemake_job import job_logging
 
 __all__ = [
     "remesh_table", "remesh_config", "dataset_params", "remesh_shapes", "remesh_config_name",
@@ -131,7 +131,7 @@ def run_remesh_job(smk: Any, stage: str) -> None:
     overrides = list(smk.config.get("overrides", []))
     table = remesh_table(overrides)
     gallop_root = shared_data_dir() / "gallop"
-    with _logging_to(smk.log[0] if len(smk.log) else None):
+    with job_logging(smk.log[0] if len(smk.log) else None):
         if stage == "table":
             beams = [shape for dataset, shape, _ in remesh_shapes(overrides, gallop_available=True) if dataset == "beams"]
             remeshing.table_7_1_job(list(smk.input), Path(smk.output.md).parent,

@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any, Iterator
 
-__all__ = ["job_overrides", "run_job"]
+__all__ = ["job_logging", "job_overrides", "run_job"]
 
 STAGES = ("prepare", "train", "evaluate", "table")
 
@@ -39,7 +39,8 @@ def job_overrides(stage: str, wildcards: Any, threads: int, workflow_config: dic
 
 
 @contextlib.contextmanager
-def _logging_to(path: str | None) -> Iterator[None]:
+def job_logging(path: str | None) -> Iterator[None]:
+    """Send prints, warnings and log records of a job to its log file (``None``: leave them)."""
     if path is None:
         yield
         return
@@ -56,7 +57,7 @@ def run_job(smk: Any, stage: str) -> None:
     from meshae.run import steps
 
     log_path = smk.log[0] if len(smk.log) else None
-    with _logging_to(log_path):
+    with job_logging(log_path):
         overrides = job_overrides(stage, smk.wildcards, smk.threads, smk.config)
         logging.getLogger("meshae").info("%s: overrides %s", stage, overrides)
         cfg = compose_config(overrides)

@@ -14,3 +14,4 @@ latent_dim: 10  # hr_p = 10 per patch in the thesis; one global code per compone
 normalization:
   mode: sequence
   method: centered
+semiregular: remesh  # SR collection (prepare_sr): each sequence's template remeshed by Table 7.1's remesh jobs

@@ -13,3 +13,4 @@ latent_dim: 10  # hr = 10 as for CoMA and the CoSMAs in Table 8.5
 normalization:
   mode: sequence
   method: centered
+semiregular: native  # SR collection (prepare_sr): SYN is one level-4 patch already

@@ -12,5 +12,5 @@ table:
   columns: [horse, camel, elephant]
   include_thesis_models: false
   notes:
-    - "RecErr, eq. (8.1), on the irregular meshes normalized with each animal's global min/max into [-1, 1]; temporal split (first 70% train)."
+    - "RecErr, eq. (8.1), on the irregular meshes normalized with each animal's global min/max into [-1, 1]; temporal split (first 70% train, 34 of 48)."
     - "PCA is fitted per animal (16 components): on this split the test frames lie close to the span of the training frames (DESIGN.md)."

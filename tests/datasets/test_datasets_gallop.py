@@ -23,7 +23,7 @@ def test_sizes_split_and_metadata(gallop):
     for name, n in SIZES.items():
         s = gallop[name]
         assert s.vertices.shape == (48, n, 3)
-        assert s.split == ["train"] * 33 + ["test"] * 15  # int(0.7 * 48) = 33
+        assert s.split == ["train"] * 34 + ["test"] * 14  # round(0.7 * 48) = 34, §8.2.1
         assert s.attributes["frame_id"] == list(range(1, 49))
         assert s.info["derived"] is (name == "camel")
         assert ("derived" in s.source) is (name == "camel")
@@ -60,7 +60,7 @@ def test_semiregular_frames_have_256_times_the_base_faces(shared_data):
         assert s.vertices.shape == (48, n_vertices, 3) and s.faces.shape == (n_faces, 3)
         assert s.faces.shape[0] == 256 * s.info["n_base_faces"]
         assert s.attributes["irregular_frame_id"] == list(range(1, 49))
-        assert s.split.count("train") == 33
+        assert s.split.count("train") == 34  # §8.2.1: "34 training shapes"
         assert -1.0 - 1e-3 <= s.vertices.min() and s.vertices.max() <= 1.0 + 1e-3
 
 

@@ -59,11 +59,16 @@ def test_pca_rejects_hr_above_rank_bound_with_clear_message():
 def test_fc_ae_shapes_standardization_and_input_check():
     model = FullyConnectedAutoencoder(n_vertices=6, latent_dim=2, hidden=[8, 4])
     train = torch.randn(10, 6, 3) * 3 + 5
-    model.setup(train)
-    assert model.encode(train).shape == (10, 2)
+    assert model.embed(train).shape == (10, 2)
     assert model(train).shape == (10, 6, 3)
-    np.testing.assert_allclose(model.mean_shape.numpy(), train.reshape(10, -1).mean(0).numpy(), rtol=1e-5)
-    assert float(model.scale) == pytest.approx(float((train.reshape(10, -1) - train.reshape(10, -1).mean(0)).std()), rel=1e-5)
+    # §8.1: every mesh as a whole to zero mean and unit standard deviation, undone on the output
+    standardized, (mean, std) = model.normalize(train)
+    torch.testing.assert_close(standardized.mean(dim=1), torch.zeros(10, 3), atol=1e-5, rtol=0)
+    torch.testing.assert_close(standardized.pow(2).mean(dim=(1, 2)), torch.ones(10), atol=1e-5, rtol=0)
+    torch.testing.assert_close(model.denormalize(standardized, (mean, std)), train, atol=1e-5, rtol=1e-5)
+    # a translated and scaled mesh is reconstructed translated and scaled alike
+    moved = 2.5 * train + torch.tensor([1.0, -3.0, 0.5])
+    torch.testing.assert_close(model(moved), 2.5 * model(train) + torch.tensor([1.0, -3.0, 0.5]), atol=1e-4, rtol=1e-4)
     with pytest.raises(ValueError, match=r"expects vertices of shape \(B, 6, 3\), got \(2, 5, 3\)"):
         model(torch.zeros(2, 5, 3))
 

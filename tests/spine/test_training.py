@@ -24,7 +24,7 @@ def _model():
 
 
 def _weights(model):
-    return {key: value.detach().clone() for key, value in model.state_dict().items()}
+    return {key: value.detach().clone() for key, value in model.state_dict().items() if torch.is_tensor(value)}
 
 
 class _StopAfter:
@@ -76,7 +76,7 @@ def test_nan_loss_stops_with_epoch_and_batch_in_message():
     original = model.loss
     calls = {"n": 0}
 
-    def loss_turning_nan(vertices, reconstruction):
+    def loss_turning_nan(vertices, reconstruction, key=None):
         calls["n"] += 1
         value = original(vertices, reconstruction)
         return value * float("nan") if calls["n"] == 8 else value  # 5 batches per epoch: epoch 2, batch 3

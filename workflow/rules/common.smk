@@ -68,6 +68,25 @@ def external_tables():
     return [name for name, rule_file in config["external_tables"].items() if (rules_dir / rule_file).exists()]
 
 
+def run_inputs(wildcards):
+    """A train/evaluate job's data: the prepared collection, and the SR collection for SR models."""
+    spec = run_spec(wildcards)
+    inputs = {"prepared": f"{spec.prepared}/index.json"}
+    if spec.prepared_sr is not None:
+        inputs["prepared_sr"] = f"{spec.prepared_sr}/index.json"
+    return inputs
+
+
+def sr_inputs(wildcards):
+    """prepare_sr's inputs: the prepared collection and one Table 7.1 remeshing per sequence (by name)."""
+    from meshae.run.remesh_jobs import sr_remeshings
+
+    remeshings = sr_remeshings(wildcards.dataset, config["overrides"])
+    inputs = {"prepared": f"{RESULTS}/prepare/{wildcards.dataset}/index.json"}
+    inputs.update({name: f"{RESULTS}/remesh/{dataset}/{shape}.npz" for name, (dataset, shape) in remeshings.items()})
+    return inputs
+
+
 # Remeshing study (rules/remesh.smk): the plan lives in meshae.run.remesh_jobs.
 
 

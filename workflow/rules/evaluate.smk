@@ -3,7 +3,7 @@
 
 rule evaluate:
     input:
-        prepared=f"{RESULTS}/prepare/{{dataset}}/index.json",
+        unpack(run_inputs),
         model=f"{RESULTS}/train/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/model.pt",
         run=f"{RESULTS}/train/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/run.json",
     output:

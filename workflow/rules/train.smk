@@ -3,7 +3,7 @@
 
 rule train:
     input:
-        f"{RESULTS}/prepare/{{dataset}}/index.json",
+        unpack(run_inputs),
     output:
         model=f"{RESULTS}/train/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/model.pt",
         config=f"{RESULTS}/train/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/config.yaml",

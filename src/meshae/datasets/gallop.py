@@ -15,8 +15,9 @@ Two sources are read (see ``shared/data/SOURCES.md``):
 The semi-regular CoSMA input frames ``<root>/semiregular/<animal>_gallop_r4.npz`` (refinement
 level 4 of a coarse base mesh, F = base F x 4^4) are read by :func:`load_gallop_semiregular`.
 
-**Split**: the first ``int(0.7 T)`` frames are training, the rest test ("I use the first 70% of
-the galloping sequences for training", §7.1.1): 33 train / 15 test of 48.
+**Split**: the first ``round(0.7 T)`` frames are training, the rest test ("I use the first 70% of
+the galloping sequences for training", §7.1.1): 34 train / 14 test of 48 — §8.2.1 counts "34
+training shapes" per animal, so 70% of 48 = 33.6 is rounded, not truncated.
 
 Coordinates are returned as stored (CraGL's rescaled coordinates for horse and elephant,
 Sumner's for the derived camel); ``info["scale_to_sumner"]`` converts to Sumner's, and
@@ -33,11 +34,20 @@ from typing import Sequence
 import numpy as np
 
 from meshae.datasets.contract import MeshSequence
-from meshae.datasets.folder import mesh_files, natural_key, temporal_split
+from meshae.datasets.folder import mesh_files, natural_key
 from meshae.datasets.readers import read_mesh, read_sequence
 from meshae.errors import MeshDataError
 
 ANIMALS = ("horse", "camel", "elephant")
+
+
+def gallop_split(n_frames: int, train_fraction: float = 0.7) -> list[str]:
+    """The first ``round(train_fraction * T)`` frames train, the rest test (34 / 14 of 48, §8.2.1)."""
+    if not 0.0 <= train_fraction <= 1.0:
+        raise ValueError(f"train_fraction must lie in [0, 1], got {train_fraction}")
+    n_train = int(np.floor(train_fraction * n_frames + 0.5))
+    return ["train"] * n_train + ["test"] * (n_frames - n_train)
+
 TRAIN_FRACTION = 0.7
 REFINEMENT_LEVEL = 4
 
@@ -74,7 +84,7 @@ def load_gallop_npz(path: str | Path, name: str, train_fraction: float = TRAIN_F
     frame_ids = data["frame_ids"].tolist() if "frame_ids" in data else list(range(1, n_frames + 1))
     return MeshSequence(
         name=name, faces=data["faces"], vertices=data["vertices"],
-        split=temporal_split(n_frames, train_fraction),
+        split=gallop_split(n_frames, train_fraction),
         frame_labels=[f"{name}-gallop-{i:02d}" for i in frame_ids],
         attributes={"frame_id": frame_ids},
         source=f"{path}{' (derived: rebuilt from the semi-regular frames, SOURCES.md 1d)' if derived else ''}",
@@ -126,7 +136,7 @@ def load_gallop_obj_folder(
         name = match["animal"].lower() if match else re.sub(r"[-_]?gallop$", "", folder.name.lower()) or folder.name
     faces, frames = read_sequence(files)
     return MeshSequence(
-        name=name, faces=faces, vertices=frames, split=temporal_split(len(files), train_fraction),
+        name=name, faces=faces, vertices=frames, split=gallop_split(len(files), train_fraction),
         frame_labels=[f"{name}-gallop-{n:02d}" for n in numbers], attributes={"frame_id": numbers},
         source=str(folder), units="unknown",
         info={
@@ -215,7 +225,7 @@ def load_gallop_semiregular(
         sequences.append(
             MeshSequence(
                 name=f"{animal}_sr{REFINEMENT_LEVEL}", faces=data["faces"], vertices=data["vertices"],
-                split=temporal_split(n_frames, train_fraction),
+                split=gallop_split(n_frames, train_fraction),
                 frame_labels=[f"{animal}-gallop-sr-{i:02d}" for i in frame_ids],
                 # SR frame gallop-(k-1) is irregular frame k (SOURCES.md 1a, frame mapping).
                 attributes={"frame_id": frame_ids, "irregular_frame_id": [i + 1 for i in frame_ids]}, source=str(files["frames"]), units="normalized [-1, 1]",

@@ -3,12 +3,16 @@
 Importing this package registers the built-in models with :func:`meshae.models.base.build_model`.
 """
 
-from meshae.models.base import MODEL_REGISTRY, MeshAutoencoder, build_model, register_model
+from meshae.models.base import MODEL_REGISTRY, ConnectivityInfo, MeshAutoencoder, build_model, model_class, register_model
 from meshae.models.baselines.pca import PCAAutoencoder
 from meshae.models.fc_ae import FullyConnectedAutoencoder
+from meshae.models.patch_pca import PatchPCA
 
 __all__ = [
     "MeshAutoencoder",
+    "ConnectivityInfo",
+    "model_class",
+    "PatchPCA",
     "MODEL_REGISTRY",
     "build_model",
     "register_model",

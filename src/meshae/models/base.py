@@ -1,11 +1,29 @@
-"""The interface every mesh autoencoder implements (§3.3, eq. (3.9)).
+"""The interface every mesh autoencoder implements (§3.3, eq. (3.9)), for one connectivity or
+for a whole collection of connectivities (§5.2, §5.3).
 
 An autoencoder maps the vertex positions ``V`` of a mesh, ``(B, n, 3)``, through an encoder
-``en`` to a hidden representation ``h`` of size ``hr`` and back through a decoder ``de``:
-``f(V) = de(en(V)) ≈ V``. :class:`MeshAutoencoder` fixes the method names the shared
-training loop (:mod:`meshae.training`) and the evaluation (:mod:`meshae.studies.reconstruction`)
-call, so that a new model only implements ``encode`` / ``decode`` (and optionally ``loss``,
-``setup`` or a closed-form ``fit``).
+``en`` to a hidden representation ``h`` and back through a decoder ``de``:
+``f(V) = de(en(V)) ≈ V``. :class:`MeshAutoencoder` fixes the method names the shared training
+loop (:mod:`meshae.training`) and the evaluation (:mod:`meshae.studies.reconstruction`) call.
+
+Two kinds of model share it:
+
+* **per-connectivity** models (the thesis's baselines, §8.1; PCA, the FC-AE): one instance per
+  connectivity, built for its ``n_vertices``;
+* **joint** models (CoSMA, CCLB-AE, patch PCA): one instance for all connectivities. Each
+  connectivity is announced once with :meth:`MeshAutoencoder.add_connectivity` and a
+  :class:`ConnectivityInfo` (its mesh, no frames); the model builds whatever context it needs
+  from it (CoSMA: padded patch index tables; CCLB-AE: operators and maps to the template). Every
+  call that touches frames names the connectivity by its ``key``. The infos are saved with the
+  state dict (``get_extra_state``), and the context is rebuilt from them on load, so a loaded
+  model reconstructs without its training data; a connectivity it never saw (an unseen shape,
+  another dataset) can be added at test time.
+
+A model also owns its *input normalization* (§8.1): :meth:`normalize` maps the frames it is
+given (the tables' [-1, 1] frame) to what the network sees — whole-mesh zero mean and unit
+standard deviation for the baselines, patch centring for CoSMA, unit area for the CCLB-AE — and
+returns the state :meth:`denormalize` needs to undo it, so that ``forward`` reconstructs in the
+frame it was given and RecErr (eq. 8.1) is measured there.
 
 Models know no files and no configs: they are plain ``torch.nn.Module`` objects built from
 keyword arguments; the run layer turns a config into those arguments.
@@ -13,65 +31,199 @@ keyword arguments; the run layer turns a config into those arguments.
 
 from __future__ import annotations
 
-from typing import ClassVar
+from dataclasses import dataclass
+from typing import Any, ClassVar, Mapping
 
+import numpy as np
 import torch
 from torch import nn
 
-__all__ = ["MeshAutoencoder", "MODEL_REGISTRY", "register_model", "build_model"]
+__all__ = ["MeshAutoencoder", "ConnectivityInfo", "INPUT_KINDS", "MODEL_REGISTRY", "register_model", "model_class", "build_model"]
+
+INPUT_KINDS = ("irregular", "semiregular")
+
+
+@dataclass(eq=False)
+class ConnectivityInfo:
+    """What a model may know of one connectivity: its mesh, never its frames.
+
+    Attributes:
+        key: the name the model knows it by (the sequence name: ``"horse"``, ``"rail_left"``).
+        faces: ``(m, 3)`` faces of the mesh the model takes as input (the SR mesh for
+            ``input_kind == "semiregular"``).
+        template: ``(n, 3)`` positions of a reference frame (template / rest pose), in the
+            frame the model is given its inputs.
+        patch_vertices: ``(nb, P)`` SR patch table (vertex of grid point ``(i, j)`` of every
+            base face, :mod:`meshae.remesh.subdivide`), SR inputs only.
+        level: SR refinement level ``rl`` of ``patch_vertices`` (SR inputs only).
+    """
+
+    key: str
+    faces: np.ndarray
+    template: np.ndarray
+    patch_vertices: np.ndarray | None = None
+    level: int | None = None
+
+    @property
+    def n_vertices(self) -> int:
+        return int(np.asarray(self.template).shape[0])
+
+    def to_state(self) -> dict[str, Any]:
+        """Tensors and plain values only (``torch.load(weights_only=True)`` reads them back)."""
+        state: dict[str, Any] = {
+            "key": self.key,
+            "faces": torch.as_tensor(np.asarray(self.faces, dtype=np.int64)),
+            "template": torch.as_tensor(np.asarray(self.template, dtype=np.float32)),
+        }
+        if self.patch_vertices is not None:
+            state["patch_vertices"] = torch.as_tensor(np.asarray(self.patch_vertices, dtype=np.int64))
+            state["level"] = int(self.level)
+        return state
+
+    @classmethod
+    def from_state(cls, state: Mapping[str, Any]) -> "ConnectivityInfo":
+        patches = state.get("patch_vertices")
+        return cls(
+            key=str(state["key"]), faces=state["faces"].numpy(), template=state["template"].numpy(),
+            patch_vertices=None if patches is None else patches.numpy(),
+            level=None if patches is None else int(state["level"]),
+        )
 
 
 class MeshAutoencoder(nn.Module):
-    """Base class: ``encode (B, n, 3) -> (B, hr)``, ``decode (B, hr) -> (B, n, 3)``.
+    """Base class: ``encode (B, n, 3) -> (B, hr)``, ``decode (B, hr) -> (B, n, 3)``, per connectivity ``key``.
 
     Class attributes:
         closed_form: the model is fitted by :meth:`fit` (e.g. PCA through an SVD) instead of
             by gradient descent; the training loop then calls ``fit`` once.
         per_connectivity: the model handles meshes of one connectivity only, so a dataset of
             several connectivities (GALLOP animals, BEAMS components) gets one model per
-            connectivity — as the thesis does for its baselines (§8.1).
+            connectivity — as the thesis does for its baselines (§8.1). False: one model for
+            the whole collection (joint training over all connectivities).
+        input_kind: ``"irregular"`` (the meshes as given) or ``"semiregular"`` (the SR remeshing
+            of each connectivity; the reconstruction is carried back to the irregular mesh
+            through the parametrization for RecErr, §8.2).
     """
 
     closed_form: ClassVar[bool] = False
     per_connectivity: ClassVar[bool] = True
+    input_kind: ClassVar[str] = "irregular"
 
-    def __init__(self, n_vertices: int, latent_dim: int):
+    def __init__(self, latent_dim: int, n_vertices: int | None = None):
         super().__init__()
-        if n_vertices < 1:
-            raise ValueError(f"n_vertices must be positive, got {n_vertices}")
         if latent_dim < 1:
             raise ValueError(f"latent_dim (hr) must be positive, got {latent_dim}")
-        self.n_vertices = int(n_vertices)
+        if self.per_connectivity and (n_vertices is None or n_vertices < 1):
+            raise ValueError(f"{type(self).__name__} handles one connectivity: n_vertices must be positive, got {n_vertices}")
+        self.n_vertices = None if n_vertices is None else int(n_vertices)
         self.latent_dim = int(latent_dim)
+        self.connectivities: dict[str, ConnectivityInfo] = {}
 
-    def encode(self, vertices: torch.Tensor) -> torch.Tensor:  # pragma: no cover - abstract
+    # ----------------------------------------------------------------- connectivities (context)
+
+    def add_connectivity(self, info: ConnectivityInfo) -> None:
+        """Announce one connectivity (its mesh only); joint models build their context here.
+
+        Per-connectivity models accept only meshes of their ``n_vertices``. Adding a key again
+        replaces its context.
+        """
+        if self.per_connectivity and info.n_vertices != self.n_vertices:
+            raise ValueError(f"{type(self).__name__} was built for {self.n_vertices} vertices; "
+                             f"connectivity {info.key!r} has {info.n_vertices}")
+        if self.input_kind == "semiregular" and info.patch_vertices is None:
+            raise ValueError(f"{type(self).__name__} takes semi-regular meshes; connectivity {info.key!r} has no patch table")
+        self.connectivities[info.key] = info
+        self.build_context(info)
+
+    def build_context(self, info: ConnectivityInfo) -> None:
+        """Hook: the model's context for one connectivity (index tables, operators, ...)."""
+
+    def get_extra_state(self) -> dict[str, Any]:
+        return {"connectivities": [info.to_state() for info in self.connectivities.values()]}
+
+    def set_extra_state(self, state: Mapping[str, Any]) -> None:
+        self.connectivities = {}
+        for entry in state.get("connectivities", []):
+            self.add_connectivity(ConnectivityInfo.from_state(entry))
+
+    def _key(self, key: str | None) -> str | None:
+        if self.per_connectivity:
+            return key
+        if key not in self.connectivities:
+            raise KeyError(f"{type(self).__name__} does not know connectivity {key!r}; known: {sorted(self.connectivities)} "
+                           "(add it with add_connectivity)")
+        return key
+
+    # ----------------------------------------------------------------- the autoencoder
+
+    def normalize(self, vertices: torch.Tensor, key: str | None = None) -> tuple[torch.Tensor, Any]:
+        """The model's own input normalization (§8.1) and the state that undoes it (default: none)."""
+        return vertices, None
+
+    def denormalize(self, output: torch.Tensor, state: Any, key: str | None = None) -> torch.Tensor:
+        """Undo :meth:`normalize` on the decoder's output (default: identity)."""
+        return output
+
+    def encode(self, inputs: torch.Tensor, key: str | None = None) -> torch.Tensor:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def decode(self, latent: torch.Tensor) -> torch.Tensor:  # pragma: no cover - abstract
+    def decode(self, latent: torch.Tensor, key: str | None = None) -> torch.Tensor:  # pragma: no cover - abstract
         raise NotImplementedError
 
-    def forward(self, vertices: torch.Tensor) -> torch.Tensor:
-        """Reconstruction ``de(en(V))`` of eq. (3.9)."""
-        return self.decode(self.encode(vertices))
+    def embed(self, vertices: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        """``en`` of eq. (3.9) on frames in the tables' frame: the hidden representation."""
+        self.check_input(vertices, key)
+        inputs, _ = self.normalize(vertices, key)
+        return self.encode(inputs, key)
 
-    def loss(self, vertices: torch.Tensor, reconstruction: torch.Tensor) -> torch.Tensor:
-        """Training loss: the vertex-wise mean squared error, eq. (2.3), over the batch."""
-        return torch.mean((reconstruction - vertices) ** 2)
+    def forward(self, vertices: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        """Reconstruction ``de(en(V))`` of eq. (3.9), in the frame ``vertices`` were given in."""
+        self.check_input(vertices, key)
+        inputs, state = self.normalize(vertices, key)
+        return self.denormalize(self.decode(self.encode(inputs, key), key), state, key)
 
-    def setup(self, train_vertices: torch.Tensor) -> None:
-        """Hook called once with all training frames before training (statistics buffers)."""
+    def loss(self, vertices: torch.Tensor, reconstruction: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        """Training loss: the vertex-wise mean squared error d_V of eq. (2.3) — the mean over
+        vertices of the squared Euclidean distance — averaged over the batch."""
+        return torch.mean(torch.sum((reconstruction - vertices) ** 2, dim=-1))
 
-    def fit(self, train_vertices: torch.Tensor) -> None:
-        """Closed-form fit on all training frames ``(T, n, 3)``; only for ``closed_form`` models."""
+    def augment(self, vertices: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        """Hook: training-time augmentation of a batch (CoSMA rotates patches); default none.
+        Random draws must use torch's global RNG, which the training checkpoint restores."""
+        return vertices
+
+    def training_loss(self, vertices: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        """The loss of one training batch of connectivity ``key`` (augmentation included)."""
+        batch = self.augment(vertices, key)
+        return self.loss(batch, self(batch, key), key)
+
+    def setup(self, train: Mapping[str, torch.Tensor]) -> None:
+        """Hook called once with all training frames ``{key: (T_k, n_k, 3)}`` before training."""
+
+    def fit(self, train: Mapping[str, torch.Tensor]) -> None:
+        """Closed-form fit on all training frames ``{key: (T_k, n_k, 3)}``; ``closed_form`` models only."""
         raise NotImplementedError(f"{type(self).__name__} is trained by gradient descent, not fit()")
 
-    def check_input(self, vertices: torch.Tensor) -> None:
+    def check_input(self, vertices: torch.Tensor, key: str | None = None) -> None:
         """Raise a ValueError naming the expected layout when ``vertices`` do not fit the model."""
-        if vertices.ndim != 3 or vertices.shape[1:] != (self.n_vertices, 3):
+        if self.per_connectivity:
+            expected = self.n_vertices
+        else:
+            expected = self.connectivities[self._key(key)].n_vertices
+        if vertices.ndim != 3 or vertices.shape[1:] != (expected, 3):
             raise ValueError(
-                f"{type(self).__name__} expects vertices of shape (B, {self.n_vertices}, 3), "
-                f"got {tuple(vertices.shape)}"
+                f"{type(self).__name__} expects vertices of shape (B, {expected}, 3)"
+                f"{'' if key is None else f' for {key!r}'}, got {tuple(vertices.shape)}"
             )
+
+    @staticmethod
+    def single(train: Mapping[str, torch.Tensor] | torch.Tensor) -> torch.Tensor:
+        """The frames of a per-connectivity model's one connectivity (a mapping or the tensor)."""
+        if torch.is_tensor(train):
+            return train
+        if len(train) != 1:
+            raise ValueError(f"a per-connectivity model trains on one connectivity, got {sorted(train)}")
+        return next(iter(train.values()))
 
 
 MODEL_REGISTRY: dict[str, type[MeshAutoencoder]] = {}
@@ -83,6 +235,8 @@ def register_model(name: str):
     def decorate(cls: type[MeshAutoencoder]) -> type[MeshAutoencoder]:
         if name in MODEL_REGISTRY and MODEL_REGISTRY[name] is not cls:
             raise ValueError(f"model name {name!r} is already registered to {MODEL_REGISTRY[name].__name__}")
+        if cls.input_kind not in INPUT_KINDS:
+            raise ValueError(f"{cls.__name__}.input_kind must be one of {INPUT_KINDS}, got {cls.input_kind!r}")
         MODEL_REGISTRY[name] = cls
         cls.registry_name = name
         return cls
@@ -90,13 +244,24 @@ def register_model(name: str):
     return decorate
 
 
-def build_model(name: str, n_vertices: int, latent_dim: int, **params) -> MeshAutoencoder:
-    """Instantiate a registered model; unknown names list the known ones."""
+def model_class(name: str) -> type[MeshAutoencoder]:
+    """The registered class of ``name``; unknown names list the known ones."""
     import meshae.models  # noqa: F401  (registers the built-in models)
 
     if name not in MODEL_REGISTRY:
         raise ValueError(f"unknown model {name!r}; known models: {sorted(MODEL_REGISTRY)}")
-    model = MODEL_REGISTRY[name](n_vertices=n_vertices, latent_dim=latent_dim, **params)
+    return MODEL_REGISTRY[name]
+
+
+def build_model(name: str, n_vertices: int | None, latent_dim: int, **params) -> MeshAutoencoder:
+    """Instantiate a registered model; ``n_vertices`` is that of a per-connectivity model's one
+    connectivity and ignored (pass None) for a joint model."""
+    cls = model_class(name)
+    if cls.per_connectivity:
+        model = cls(n_vertices=n_vertices, latent_dim=latent_dim, **params)
+    else:
+        model = cls(latent_dim=latent_dim, **params)
     # what rebuilds the same module from a saved state dict (see meshae.training.bundle)
-    model.build_spec = {"name": name, "n_vertices": int(n_vertices), "latent_dim": int(latent_dim), "params": dict(params)}
+    model.build_spec = {"name": name, "n_vertices": int(n_vertices) if cls.per_connectivity else None,
+                        "latent_dim": int(latent_dim), "params": dict(params)}
     return model

@@ -1,11 +1,11 @@
 """A small fully connected mesh autoencoder (§3.3, Fig. 3.3): MLP encoder and decoder.
 
 ``en: R^{3n} -> R^{hr}`` and ``de: R^{hr} -> R^{3n}`` are multilayer perceptrons with mirrored
-hidden widths. Inputs are standardized with training-set statistics — the mean shape and one
-scalar standard deviation over all coordinates — in the spirit of §8.1, where the baselines
-see "the entire mesh [normalized] to zero mean and standard deviation of one"; a per-vertex
-standardization is avoided for the reason given there (it would erase the deformation).
-Trained by gradient descent in the shared loop; one model per connectivity.
+hidden widths. As §8.1 prescribes for the baselines, each input mesh as a whole is normalized
+to zero mean and a standard deviation of one (:func:`standardize_meshes`; one mean point and
+one scalar deviation per mesh, not per vertex, which §8.1 calls inappropriate because it
+would erase the deformation); the decoder's output is mapped back with the input's own
+statistics. Trained by gradient descent in the shared loop; one model per connectivity.
 """
 
 from __future__ import annotations
@@ -17,9 +17,18 @@ from torch import nn
 
 from meshae.models.base import MeshAutoencoder, register_model
 
-__all__ = ["FullyConnectedAutoencoder"]
+__all__ = ["FullyConnectedAutoencoder", "standardize_meshes"]
 
 _ACTIVATIONS = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
+
+
+def standardize_meshes(vertices: torch.Tensor, eps: float = 1e-12) -> tuple[torch.Tensor, tuple[torch.Tensor, torch.Tensor]]:
+    """Every mesh of ``(B, n, 3)`` to zero mean and unit standard deviation over all its
+    coordinates (§8.1); returns the standardized meshes and ``(mean (B,1,3), std (B,1,1))``."""
+    mean = vertices.mean(dim=1, keepdim=True)
+    centred = vertices - mean
+    std = centred.pow(2).mean(dim=(1, 2), keepdim=True).sqrt().clamp_min(eps)
+    return centred / std, (mean, std)
 
 
 def _mlp(widths: Sequence[int], activation: str, dropout: float = 0.0) -> nn.Sequential:
@@ -36,7 +45,7 @@ def _mlp(widths: Sequence[int], activation: str, dropout: float = 0.0) -> nn.Seq
 
 @register_model("fc_ae")
 class FullyConnectedAutoencoder(MeshAutoencoder):
-    """MLP autoencoder on flattened vertex positions.
+    """MLP autoencoder on flattened, per-mesh standardized vertex positions.
 
     Args:
         n_vertices: ``n`` of the connectivity.
@@ -54,7 +63,7 @@ class FullyConnectedAutoencoder(MeshAutoencoder):
         activation: str = "elu",
         dropout: float = 0.0,
     ):
-        super().__init__(n_vertices, latent_dim)
+        super().__init__(latent_dim, n_vertices)
         if activation not in _ACTIVATIONS:
             raise ValueError(f"unknown activation {activation!r}; choose from {sorted(_ACTIVATIONS)}")
         if not 0.0 <= dropout < 1.0:
@@ -65,22 +74,16 @@ class FullyConnectedAutoencoder(MeshAutoencoder):
         dim = 3 * self.n_vertices
         self.encoder = _mlp([dim, *hidden, self.latent_dim], activation, dropout)
         self.decoder = _mlp([self.latent_dim, *reversed(hidden), dim], activation)
-        self.register_buffer("mean_shape", torch.zeros(dim))
-        self.register_buffer("scale", torch.ones(()))
 
-    def setup(self, train_vertices: torch.Tensor) -> None:
-        """Mean shape and scalar standard deviation of the training frames."""
-        self.check_input(train_vertices)
-        flat = train_vertices.reshape(train_vertices.shape[0], -1).to(self.mean_shape.dtype)
-        self.mean_shape.copy_(flat.mean(dim=0))
-        std = (flat - self.mean_shape).std() if flat.shape[0] > 1 else flat.new_tensor(0.0)
-        self.scale.fill_(float(std) if float(std) > 0 else 1.0)
+    def normalize(self, vertices, key=None):
+        return standardize_meshes(vertices)
 
-    def encode(self, vertices: torch.Tensor) -> torch.Tensor:
-        self.check_input(vertices)
-        flat = vertices.reshape(vertices.shape[0], -1)
-        return self.encoder((flat - self.mean_shape) / self.scale)
+    def denormalize(self, output, state, key=None):
+        mean, std = state
+        return output * std + mean
 
-    def decode(self, latent: torch.Tensor) -> torch.Tensor:
-        flat = self.decoder(latent) * self.scale + self.mean_shape
-        return flat.reshape(latent.shape[0], self.n_vertices, 3)
+    def encode(self, inputs: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        return self.encoder(inputs.reshape(inputs.shape[0], -1))
+
+    def decode(self, latent: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        return self.decoder(latent).reshape(latent.shape[0], self.n_vertices, 3)

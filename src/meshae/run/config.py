@@ -35,6 +35,7 @@ __all__ = [
     "experiment_names",
     "dataset_available",
     "RunSpec",
+    "model_input_kind",
     "run_plan",
 ]
 
@@ -117,6 +118,8 @@ def check_config(cfg: DictConfig) -> None:
         raise ConfigError(f"dataset.normalization.mode must be sequence|shape|none, got {cfg.dataset.normalization.mode!r}")
     if cfg.dataset.normalization.method not in ("centered", "minmax"):
         raise ConfigError(f"dataset.normalization.method must be centered|minmax, got {cfg.dataset.normalization.method!r}")
+    if cfg.dataset.semiregular not in (None, "native", "remesh"):
+        raise ConfigError(f"dataset.semiregular must be null, 'native' or 'remesh', got {cfg.dataset.semiregular!r}")
     if cfg.dataset.report_by not in (None, "sequence"):
         raise ConfigError(f"dataset.report_by must be null or 'sequence', got {cfg.dataset.report_by!r}")
     device = cfg.train.device
@@ -221,6 +224,7 @@ class RunSpec:
     evaluate_hash: str
     prepare_hash: str
     prepared: str
+    prepared_sr: str | None  # the SR collection the run needs (SR models), else None
     run_dir: str
     eval_dir: str
     real_data: bool
@@ -228,6 +232,13 @@ class RunSpec:
     @property
     def overrides(self) -> list[str]:
         return [f"experiment={self.table}", f"dataset={self.dataset}", f"model={self.model}", f"train.seed={self.seed}"]
+
+
+def model_input_kind(cfg: DictConfig) -> str:
+    """``"irregular"`` or ``"semiregular"``: what the model of ``cfg.model.arch`` takes as input."""
+    from meshae.models.base import model_class
+
+    return model_class(cfg.model.arch).input_kind
 
 
 def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
@@ -256,13 +267,18 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
                     f"dataset/{dataset}.yaml or model/{model}.yaml sets another name "
                     f"({cfg.dataset.name!r}, {cfg.model.name!r}); names must equal the file names"
                 )
+            needs_sr = model_input_kind(cfg) == "semiregular"
+            if needs_sr and cfg.dataset.semiregular is None:
+                raise ConfigError(f"model {model!r} takes semi-regular meshes, but dataset {dataset!r} has no SR "
+                                  "collection (dataset.semiregular is null)")
             seeds = list(base.table.seeds)[:1] if cfg.model.seed_independent else list(base.table.seeds)
             for seed in seeds:
                 cfg.train.seed = int(seed)
                 specs.append(RunSpec(
                     table=experiment, dataset=dataset, model=model, seed=int(seed), config_hash=config_hash(cfg),
                     evaluate_hash=config_hash(cfg, "evaluate"), prepare_hash=config_hash(cfg, "prepare"),
-                    prepared=cfg.paths.prepared, run_dir=cfg.paths.run_dir, eval_dir=cfg.paths.eval_dir,
+                    prepared=cfg.paths.prepared, prepared_sr=cfg.paths.prepared_sr if needs_sr else None,
+                    run_dir=cfg.paths.run_dir, eval_dir=cfg.paths.eval_dir,
                     real_data=bool(cfg.dataset.real_data),
                 ))
     return specs

@@ -19,7 +19,7 @@ from meshae.run.snakemake_job import job_logging
 
 __all__ = [
     "remesh_table", "remesh_config", "dataset_params", "remesh_shapes", "remesh_config_name",
-    "remesh_hash", "template_kind", "run_remesh_job",
+    "remesh_hash", "template_kind", "remesh_now", "sr_remeshings", "run_remesh_job",
 ]
 
 STAGES = ("remesh", "errors", "table")
@@ -119,6 +119,42 @@ def remesh_hash(dataset: str, shape: str, overrides: Sequence[str] = ()) -> str:
         "template": (["reference", table["template_frame"]] if template_kind(dataset, overrides) == "reference"
                      else table["template_frame"]),
     })[:12]
+
+
+def remesh_now(dataset: str, shape: str, out_path, overrides: Sequence[str] = ()) -> None:
+    """The remesh job of ``dataset/shape`` as a plain call (no Snakemake): writes ``out_path``."""
+    from meshae.paths import shared_data_dir
+    from meshae.studies import remeshing
+
+    table = remesh_table(overrides)
+    remeshing.remesh_shape_job(dataset, shape, remesh_config(remesh_config_name(dataset, shape, overrides), overrides),
+                               out_path, gallop_root=shared_data_dir() / "gallop",
+                               dataset_params=dataset_params(dataset, overrides), template_frame=table["template_frame"],
+                               template=template_kind(dataset, overrides))
+
+
+def sr_remeshings(dataset: str, overrides: Sequence[str] = ()) -> dict[str, tuple[str, str]]:
+    """``{sequence: (remesh dataset, shape)}`` whose remesh jobs the SR collection of
+    ``conf/dataset/<dataset>.yaml`` needs (``dataset.semiregular: remesh``), from its config
+    alone: GALLOP's animals, BEAMS' components. Empty for native or no SR collection."""
+    from omegaconf import OmegaConf
+
+    from meshae.run.config import ConfigError, compose_config
+
+    cfg = compose_config([f"dataset={dataset}", *overrides])
+    if cfg.dataset.semiregular != "remesh":
+        return {}
+    params = OmegaConf.to_container(cfg.dataset.params, resolve=True)
+    if cfg.dataset.loader == "gallop":
+        names = list(params.get("animals") or ["horse", "camel", "elephant"])
+    elif cfg.dataset.loader == "beams":
+        from meshae.datasets.beams import COMPONENTS
+
+        names = list(params.get("components") or [c.name for c in COMPONENTS])
+    else:
+        raise ConfigError(f"dataset {dataset!r}: semiregular=remesh is planned for the gallop and beams loaders "
+                          f"(Table 7.1's remesh jobs), not {cfg.dataset.loader!r}")
+    return {name: (cfg.dataset.loader, name) for name in names}
 
 
 def run_remesh_job(smk: Any, stage: str) -> None:

@@ -5,7 +5,7 @@ of the wrong type fails at composition with the offending config path in the mes
 ``full_key: train.epochs``). Groups and their schemas:
 
 * ``dataset/`` → :class:`DatasetConfig` (registry loader name + its params, hr, normalization).
-* ``model/`` → :class:`PCAConfig`, :class:`FCAEConfig` (a later model adds its own dataclass
+* ``model/`` → :class:`PCAConfig`, :class:`FCAEConfig`, :class:`PatchPCAConfig` (a later model adds its own dataclass
   to ``MODEL_SCHEMAS`` and a ``<model>_schema`` default in its YAML file — or starts with
   ``generic_schema``, :class:`GenericModelConfig`, its kwargs under ``params``).
 * ``train/`` → :class:`TrainConfig` (mirrors :class:`meshae.training.TrainSettings`).
@@ -43,6 +43,10 @@ class DatasetConfig:
     report_columns: Dict[str, str] = field(default_factory=dict)  # sequence name -> column name
     shape_key: Optional[List[str]] = None  # attributes that join components into one shape
     real_data: bool = False  # read from files (shared folder or data/raw), not generated
+    # SR collection of the dataset (prepare_sr stage): "native" (already SR, SYN), "remesh"
+    # (each sequence's template remeshed by the Table 7.1 remesh jobs, conf/remesh/*), None (none)
+    semiregular: Optional[str] = None
+    test_only: List[str] = field(default_factory=list)  # sequences never trained on (Table 8.6)
 
 
 @dataclass
@@ -76,7 +80,15 @@ class GenericModelConfig(ModelConfig):
     params: Dict[str, Any] = field(default_factory=dict)
 
 
-MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig, "generic_schema": GenericModelConfig}
+@dataclass
+class PatchPCAConfig(ModelConfig):
+    seed_independent: bool = True  # closed-form SVD fit
+    closed_form: bool = True
+    level: int = 4  # SR refinement level of the patches
+
+
+MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig, "patch_pca_schema": PatchPCAConfig,
+                 "generic_schema": GenericModelConfig}
 
 
 @dataclass
@@ -119,6 +131,8 @@ class TableConfig:
 class PathsConfig:
     results: str = "results"
     prepared: str = "${paths.results}/prepare/${dataset.name}"
+    prepared_sr: str = "${paths.results}/prepare_sr/${dataset.name}"
+    remeshed: str = "${paths.results}/remesh"  # <remeshed>/<loader>/<sequence>.npz (Table 7.1's remesh jobs)
     run_dir: str = "${paths.results}/train/${table.name}/${dataset.name}/${model.name}/seed${train.seed}"
     eval_dir: str = "${paths.results}/evaluate/${table.name}/${dataset.name}/${model.name}/seed${train.seed}"
     tables: str = "${paths.results}/tables"

@@ -1,6 +1,6 @@
 """The body of the workflow's thin scripts (``workflow/scripts/<stage>.py``).
 
-A Snakemake job of stage ``prepare`` / ``train`` / ``evaluate`` / ``table`` composes its
+A Snakemake job of stage ``prepare`` / ``prepare_sr`` / ``train`` / ``evaluate`` / ``table`` composes its
 config from the job's wildcards, threads and the workflow's ``config["overrides"]`` — the same
 composition as the console scripts — and runs the stage's function of :mod:`meshae.run.steps`,
 with everything it prints or logs going to the job's log file.
@@ -16,7 +16,7 @@ from typing import Any, Iterator
 
 __all__ = ["job_logging", "job_overrides", "run_job"]
 
-STAGES = ("prepare", "train", "evaluate", "table")
+STAGES = ("prepare", "prepare_sr", "train", "evaluate", "table")
 
 
 def job_overrides(stage: str, wildcards: Any, threads: int, workflow_config: dict) -> list[str]:
@@ -64,6 +64,9 @@ def run_job(smk: Any, stage: str) -> None:
         try:
             if stage == "table":
                 steps.table_step(cfg, summaries=list(smk.input))
+            elif stage == "prepare_sr":
+                # the rule names its inputs: "prepared" and one remeshing per sequence name
+                steps.prepare_sr_step(cfg, remeshings={k: v for k, v in smk.input.items() if k != "prepared"})
             else:
                 getattr(steps, f"{stage}_step")(cfg)
         except Exception:

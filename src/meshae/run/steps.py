@@ -5,6 +5,7 @@ Each reads and writes only the paths of ``cfg.paths`` (layout below), so Snakema
 the console scripts (:mod:`meshae.cli`) are thin wrappers around them::
 
     <results>/prepare/<dataset>/index.json, <seq>.npz, <seq>.json      (prepare)
+    <results>/prepare_sr/<dataset>/index.json, <seq>.npz/.json/.sr.npz (prepare_sr: SR collection)
     <results>/train/<table>/<dataset>/<model>/seed<k>/model.pt         (train: model bundle)
                                                   .../config.yaml      (resolved config)
                                                   .../run.json         (MLflow run id, hash, timing)
@@ -19,18 +20,19 @@ from __future__ import annotations
 
 import json
 import logging
+import math
 import shutil
 import time
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 from omegaconf import DictConfig, OmegaConf
 
-from meshae.run.config import check_config, config_hash, flatten, to_plain
+from meshae.run.config import ConfigError, check_config, config_hash, flatten, to_plain
 from meshae.run.tracking import Tracker, default_tracking_uri
 from meshae.utils.atomic import atomic_write_text
 
-__all__ = ["prepare_step", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths", "code_version", "model_kwargs"]
+__all__ = ["prepare_step", "prepare_sr_step", "load_members", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths", "code_version", "model_kwargs"]
 
 log = logging.getLogger(__name__)
 _MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent", "closed_form")
@@ -76,6 +78,18 @@ def _load_normalized(cfg: DictConfig):
     return normalize_sequences(sequences, mode=cfg.dataset.normalization.mode, method=cfg.dataset.normalization.method)
 
 
+def load_members(cfg: DictConfig, kind: str | None = None):
+    """The collection of ``cfg.dataset`` as :class:`CollectionMember`s: normalized irregular
+    frames, with the SR collection (``paths.prepared_sr``) when the model takes SR meshes."""
+    from meshae.remesh.collection import load_sr_collection
+    from meshae.run.config import model_input_kind
+    from meshae.studies.reconstruction import collection_members
+
+    kind = kind or model_input_kind(cfg)
+    semiregular = load_sr_collection(cfg.paths.prepared_sr) if kind == "semiregular" else None
+    return collection_members(_load_normalized(cfg), semiregular, test_only=list(cfg.dataset.test_only))
+
+
 def _write_json(path: Path, payload: dict[str, Any]) -> Path:
     return atomic_write_text(path, json.dumps(payload, indent=1, sort_keys=True) + "\n")
 
@@ -89,6 +103,54 @@ def prepare_step(cfg: DictConfig) -> Path:
     out_dir = prepare_dataset(cfg.dataset.loader, cfg.paths.prepared, **params)
     log.info("prepared %s in %s", cfg.dataset.name, out_dir)
     return Path(out_dir) / "index.json"
+
+
+def prepare_sr_step(cfg: DictConfig, remeshings: Mapping[str, str | Path] | None = None) -> Path:
+    """The SR collection of ``cfg.dataset`` in ``paths.prepared_sr`` (§6.2.4, §7.2).
+
+    ``dataset.semiregular: native`` (SYN) wraps the sequences with their own patch table;
+    ``remesh`` transfers each sequence's template remeshing to its frames: ``remeshings``
+    (``{sequence: npz}``, the Snakemake job's inputs) or ``<paths.remeshed>/<loader>/<seq>.npz``,
+    remeshed here (cached by content) when missing — the same files Table 7.1's jobs write.
+    """
+    from meshae.datasets.contract import load_collection
+    from meshae.remesh.collection import prepare_sr_collection
+
+    check_config(cfg)
+    mode = cfg.dataset.semiregular
+    sequences = load_collection(cfg.paths.prepared)
+    info = {"dataset": cfg.dataset.name, "semiregular": mode, "code_version": code_version()}
+    if mode == "native":
+        native = _native_patch_tables(cfg, sequences)
+        out = prepare_sr_collection(sequences, cfg.paths.prepared_sr, native=native, info=info)
+    elif mode == "remesh":
+        paths = dict(remeshings or {})
+        for sequence in sequences:
+            paths.setdefault(sequence.name, _remeshing_path(cfg, sequence.name))
+        out = prepare_sr_collection(sequences, cfg.paths.prepared_sr, remeshings=paths, info=info)
+    else:
+        raise ConfigError(f"dataset {cfg.dataset.name!r} has no SR collection (dataset.semiregular is null)")
+    log.info("prepared the SR collection of %s in %s", cfg.dataset.name, out.parent)
+    return out
+
+
+def _native_patch_tables(cfg: DictConfig, sequences) -> dict:
+    if cfg.dataset.loader not in ("syn",):
+        raise ConfigError(f"dataset.semiregular=native is known for the SYN loader only, not {cfg.dataset.loader!r}")
+    from meshae.datasets.syn import SYN_SUBDIVISIONS, syn_patch_table
+
+    level = int(round(math.log2(SYN_SUBDIVISIONS)))
+    return {sequence.name: (syn_patch_table(), level) for sequence in sequences}
+
+
+def _remeshing_path(cfg: DictConfig, name: str) -> Path:
+    """``<paths.remeshed>/<loader>/<name>.npz``, made by Table 7.1's remesh job body if absent."""
+    path = Path(cfg.paths.remeshed) / cfg.dataset.loader / f"{name}.npz"
+    if not path.exists():
+        from meshae.run.remesh_jobs import remesh_now
+
+        remesh_now(cfg.dataset.loader, name, path)
+    return path
 
 
 def train_step(cfg: DictConfig) -> Path:
@@ -109,7 +171,7 @@ def train_step(cfg: DictConfig) -> Path:
     resolved = to_plain(cfg)
     settings = TrainSettings(**resolved["train"])
     model_params = model_kwargs(cfg)
-    sequences = _load_normalized(cfg)
+    members = load_members(cfg)
 
     tracker = make_tracker(cfg)
     run_id_file = resume_dir / f"mlflow-run-{fingerprint}.txt"
@@ -128,7 +190,7 @@ def train_step(cfg: DictConfig) -> Path:
     started = time.perf_counter()
     try:
         models, histories = fit_models(
-            sequences, build, settings, checkpoint_dir=resume_dir, fingerprint=fingerprint,
+            members, build, settings, checkpoint_dir=resume_dir, fingerprint=fingerprint,
             callbacks_for=lambda name: [tracker.epoch_logger(prefix=name)],
         )
     except KeyboardInterrupt:
@@ -143,7 +205,7 @@ def train_step(cfg: DictConfig) -> Path:
     config_path = atomic_write_text(run_dir / "config.yaml", OmegaConf.to_yaml(OmegaConf.create(resolved)))
     final = {f"final_train_loss/{name}": history[-1]["train_loss"] for name, history in histories.items()}
     final["train_seconds"] = seconds
-    final["parameters"] = sum(p.numel() for model in models.values() for p in model.parameters())
+    final["parameters"] = models.n_parameters  # a joint model counted once
     tracker.log_metrics(final, step=settings.epochs)
     if cfg.tracking.log_checkpoint:
         tracker.log_artifact(bundle)
@@ -151,7 +213,9 @@ def train_step(cfg: DictConfig) -> Path:
     tracker.end()
     info = {"run_id": run_id, "tracking_uri": tracker.uri if tracker.enabled else None,
             "experiment": cfg.tracking.experiment, "config_hash": fingerprint, "code_version": version,
-            "train_seconds": seconds,
+            "train_seconds": seconds, "parameters": models.n_parameters,
+            "trained_on": [m.name for m in members if not m.test_only],
+            "test_only": [m.name for m in members if m.test_only],
             "final_train_loss": {name: history[-1]["train_loss"] for name, history in histories.items()}}
     out = _write_json(run_dir / "run.json", info)
     shutil.rmtree(resume_dir, ignore_errors=True)
@@ -182,9 +246,11 @@ def evaluate_step(cfg: DictConfig) -> Path:
         raise ValueError(f"{run_dir}: trained with config {run_info['config_hash']}, evaluating with {fingerprint}; retrain first")
     device = resolve_device(cfg.train.device)
     models = load_model_bundle(run_dir / "model.pt", device=device)
-    sequences = _load_normalized(cfg)
+    kind = next(iter(models.units().values())).input_kind
+    members = load_members(cfg, kind)
     shape_key = list(cfg.dataset.shape_key) if cfg.dataset.shape_key else None
-    per_shape = per_shape_errors(models, sequences, shape_key=shape_key, device=str(device))
+    per_shape = per_shape_errors(models, members, shape_key=shape_key, device=str(device),
+                                 batch_size=cfg.model.eval_batch_size)
     if cfg.dataset.report_by == "sequence":
         columns = dict(cfg.dataset.report_columns)
         per_shape["column"] = [columns.get(name, name) for name in per_shape["sequence"]]

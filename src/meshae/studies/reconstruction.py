@@ -7,18 +7,22 @@ Steps, each a plain function the run layer calls:
    "For uniform results, I normalize all meshes into the range [-1, 1]"), one transform per
    sequence (the GALLOP convention of a global min/max) or per shape. Models are trained and
    evaluated in these coordinates, so RecErr is measured on the normalized meshes.
-2. :func:`fit_models` — one model per connectivity for ``per_connectivity`` models (the thesis's
-   baselines, §8.1), through the shared loop :func:`meshae.training.train_model`.
-3. :func:`reconstruct` / :func:`per_shape_errors` — ``V_rec = de(en(V))`` for every test frame and
-   ``RecErr = sum_v ||v - v_rec||^2`` per shape; optionally the components of one shape
-   (BEAMS: one frame of every component of the same simulation and time step) are summed.
-4. :func:`summarize` — mean, standard deviation, median and count per reported group
+2. :func:`collection_members` — each sequence (connectivity) with its SR remeshing, if any, and
+   whether it is test-only (Table 8.6's unseen elephant).
+3. :func:`fit_models` — one model per connectivity for ``per_connectivity`` models (the thesis's
+   baselines, §8.1), one joint model for all connectivities otherwise (CoSMA, CCLB-AE, patch
+   PCA), through the shared loop :func:`meshae.training.train_model`.
+4. :func:`reconstruct_irregular` / :func:`per_shape_errors` — ``V_rec = de(en(V))`` for every
+   test frame, carried back to the irregular mesh for SR models, and
+   ``RecErr = sum_v ||v - v_rec||^2`` per shape on the irregular mesh; optionally the components
+   of one shape (BEAMS: one frame of every component of the same simulation and time step) are summed.
+5. :func:`summarize` — mean, standard deviation, median and count per reported group
    (the whole dataset, or each sequence: GALLOP's horse / camel / elephant columns).
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
 
@@ -29,14 +33,20 @@ import torch
 from meshae.datasets.contract import MeshSequence
 from meshae.geometry.metrics import reconstruction_error
 from meshae.geometry.normalize import normalize_to_unit_cube
-from meshae.models.base import MeshAutoencoder
+from meshae.models.base import INPUT_KINDS, ConnectivityInfo, MeshAutoencoder
+from meshae.remesh.collection import SemiRegularSequence
+from meshae.training.bundle import TrainedModels
 from meshae.training.loop import EpochCallback, TrainSettings, resolve_device, train_model
 
 __all__ = [
     "NORMALIZATION_MODES",
     "normalize_sequences",
+    "CollectionMember",
+    "collection_members",
+    "as_members",
     "fit_models",
     "reconstruct",
+    "reconstruct_irregular",
     "per_shape_errors",
     "summarize",
 ]
@@ -72,98 +82,198 @@ def normalize_sequences(
     return normalized
 
 
-def _check_split(sequence: MeshSequence, split: str) -> np.ndarray:
-    frames = sequence.frames(split)
+@dataclass(eq=False)
+class CollectionMember:
+    """One connectivity of a collection as the experiment sees it.
+
+    Attributes:
+        sequence: the irregular frames in the tables' frame (:func:`normalize_sequences`);
+            RecErr is always measured on these (§8.2).
+        semiregular: its SR remeshing (:mod:`meshae.remesh.collection`), for SR models.
+        test_only: the connectivity is not trained on (Table 8.6's unseen elephant); all its
+            frames of the test split are still evaluated.
+    """
+
+    sequence: MeshSequence
+    semiregular: SemiRegularSequence | None = None
+    test_only: bool = False
+
+    @property
+    def name(self) -> str:
+        return self.sequence.name
+
+    def _require(self, kind: str) -> None:
+        if kind == "semiregular" and self.semiregular is None:
+            raise ValueError(f"sequence {self.name!r} has no SR remeshing; prepare the SR collection (prepare_sr) first")
+        if kind not in INPUT_KINDS:
+            raise ValueError(f"input kind must be one of {INPUT_KINDS}, got {kind!r}")
+
+    def inputs(self, kind: str, split: str | None = None) -> np.ndarray:
+        """Model inputs ``(T', n_kind, 3)`` float32: the irregular frames or their SR frames."""
+        self._require(kind)
+        frames = self.sequence.frames(split)
+        if kind == "irregular":
+            return frames
+        return self.semiregular.from_irregular(frames.astype(np.float64)).astype(np.float32)
+
+    def to_irregular(self, values: np.ndarray, kind: str) -> np.ndarray:
+        """Model outputs on the input mesh of ``kind`` carried to the irregular mesh."""
+        self._require(kind)
+        return values if kind == "irregular" else self.semiregular.to_irregular(values)
+
+    def connectivity(self, kind: str) -> ConnectivityInfo:
+        """What a model may know of this connectivity (its mesh, frame 0 as the template)."""
+        self._require(kind)
+        template = self.inputs(kind)[0]
+        if kind == "irregular":
+            return ConnectivityInfo(self.name, self.sequence.faces, template)
+        hierarchy = self.semiregular.hierarchy
+        return ConnectivityInfo(self.name, self.semiregular.sequence.faces, template,
+                                patch_vertices=hierarchy.patch_vertices, level=hierarchy.level)
+
+
+def collection_members(
+    sequences: Sequence[MeshSequence],
+    semiregular: Mapping[str, SemiRegularSequence] | None = None,
+    test_only: Sequence[str] = (),
+) -> list[CollectionMember]:
+    """Members of a collection; ``test_only`` names sequences excluded from training."""
+    names = {s.name for s in sequences}
+    unknown = sorted(set(test_only) - names)
+    if unknown:
+        raise ValueError(f"test_only names sequences {unknown} that are not in the collection {sorted(names)}")
+    semiregular = dict(semiregular or {})
+    return [CollectionMember(s, semiregular.get(s.name), s.name in set(test_only)) for s in sequences]
+
+
+def as_members(items: Sequence[CollectionMember | MeshSequence]) -> list[CollectionMember]:
+    """Members as given; plain sequences become members without SR data (irregular models)."""
+    return [item if isinstance(item, CollectionMember) else CollectionMember(item) for item in items]
+
+
+def _check_split(member: CollectionMember, kind: str) -> np.ndarray:
+    frames = member.inputs(kind, "train")
     if frames.shape[0] == 0:
-        raise ValueError(f"sequence {sequence.name!r} has no {split!r} frames")
+        raise ValueError(f"sequence {member.name!r} has no 'train' frames")
     return frames
 
 
 def fit_models(
-    sequences: Sequence[MeshSequence],
+    members: Sequence[CollectionMember | MeshSequence],
     build: Callable[[MeshSequence], MeshAutoencoder],
     settings: TrainSettings,
     checkpoint_dir: str | Path | None = None,
     fingerprint: str = "",
     callbacks_for: Callable[[str], Iterable[EpochCallback]] | None = None,
-) -> tuple[dict[str, MeshAutoencoder], dict[str, list[dict[str, float]]]]:
-    """Train one model per sequence (= per connectivity) on its training frames.
+) -> tuple[TrainedModels, dict[str, list[dict[str, float]]]]:
+    """Train the model(s) of a collection on its training frames.
+
+    A ``per_connectivity`` model (the baselines, §8.1) gets one instance per trained sequence:
+    ``build(sequence)``. A joint model (CoSMA, CCLB-AE, patch PCA) is built once,
+    learns every connectivity (test-only ones too, mesh only) through ``add_connectivity``
+    and is trained on the training frames of all non-test-only sequences together.
 
     Args:
-        build: makes the untrained model for a sequence (the run layer passes the config's model).
-        checkpoint_dir: resumable checkpoints ``<dir>/<sequence>.pt`` (None = none).
+        checkpoint_dir: resumable checkpoints ``<dir>/<sequence>.pt`` (``<dir>/joint.pt``).
         fingerprint: identifies the configuration; a checkpoint of another one is not resumed.
-        callbacks_for: per-sequence epoch callbacks (e.g. metric loggers with a name prefix).
+        callbacks_for: epoch callbacks per trained unit (the sequence name, or ``"joint"``).
 
     Returns:
-        ``{sequence name: trained model}`` and ``{sequence name: per-epoch history}``.
+        the trained models and ``{sequence name | "joint": per-epoch history}``.
     """
-    models, histories = {}, {}
-    for sequence in sequences:
-        model = build(sequence)
-        if not model.per_connectivity:
-            raise NotImplementedError(
-                f"{type(model).__name__} handles several connectivities at once; fit it on all sequences "
-                "together instead of through fit_models"
-            )
-        checkpoint = None if checkpoint_dir is None else Path(checkpoint_dir) / f"{sequence.name}.pt"
-        result = train_model(
-            model, _check_split(sequence, "train"), settings, checkpoint_path=checkpoint,
-            fingerprint=f"{fingerprint}:{sequence.name}",
-            callbacks=list(callbacks_for(sequence.name)) if callbacks_for else (),
-            description=f"{type(model).__name__}[{sequence.name}]",
-        )
-        models[sequence.name] = model
-        histories[sequence.name] = result.history
-    return models, histories
+    members = as_members(members)
+    trained = [m for m in members if not m.test_only]
+    if not trained:
+        raise ValueError("every sequence is test_only: nothing to train on")
+    probe = build(trained[0].sequence)
+    if probe.per_connectivity:
+        models, histories = {}, {}
+        for member in trained:
+            model = probe if member is trained[0] else build(member.sequence)
+            models[member.name], histories[member.name] = _train_one(
+                model, member.name, {member.name: _check_split(member, model.input_kind)}, members=[member],
+                settings=settings, checkpoint_dir=checkpoint_dir, fingerprint=fingerprint, callbacks_for=callbacks_for)
+        return TrainedModels(per_sequence=models), histories
+    frames = {m.name: _check_split(m, probe.input_kind) for m in trained}
+    model, history = _train_one(probe, "joint", frames, members=members, settings=settings,
+                                checkpoint_dir=checkpoint_dir, fingerprint=fingerprint, callbacks_for=callbacks_for)
+    return TrainedModels(joint=model), {"joint": history}
+
+
+def _train_one(model, unit: str, frames, members, settings, checkpoint_dir, fingerprint, callbacks_for):
+    for member in members:
+        model.add_connectivity(member.connectivity(model.input_kind))
+    checkpoint = None if checkpoint_dir is None else Path(checkpoint_dir) / f"{unit}.pt"
+    result = train_model(
+        model, frames if not model.per_connectivity else next(iter(frames.values())), settings,
+        checkpoint_path=checkpoint, fingerprint=f"{fingerprint}:{unit}",
+        callbacks=list(callbacks_for(unit)) if callbacks_for else (),
+        description=f"{type(model).__name__}[{unit}]",
+    )
+    return model, result.history
 
 
 @torch.no_grad()
-def reconstruct(model: MeshAutoencoder, vertices: np.ndarray, batch_size: int = 64, device: str = "auto") -> np.ndarray:
-    """``de(en(V))`` for frames ``(T, n, 3)``, batched, as float64 numpy."""
+def reconstruct(model: MeshAutoencoder, vertices: np.ndarray, batch_size: int = 64, device: str = "auto",
+                key: str | None = None) -> np.ndarray:
+    """``de(en(V))`` for frames ``(T, n, 3)`` of connectivity ``key``, batched, as float64 numpy."""
     target = resolve_device(device)
     model.to(target).eval()
     outputs = []
     for start in range(0, vertices.shape[0], batch_size):
         batch = torch.as_tensor(np.asarray(vertices[start : start + batch_size]), dtype=torch.float32, device=target)
-        outputs.append(model(batch).double().cpu().numpy())
+        outputs.append(model(batch, key).double().cpu().numpy())
     if not outputs:
         return np.zeros((0, *vertices.shape[1:]))
     return np.concatenate(outputs)
 
 
+def reconstruct_irregular(model: MeshAutoencoder, member: CollectionMember, split: str = "test",
+                          batch_size: int = 64, device: str = "auto") -> np.ndarray:
+    """Reconstructions of a member's ``split`` frames on its *irregular* mesh (§8.2): SR models
+    reconstruct the SR frames and the result is carried back with the SR→IR parametrization.
+    A joint model learns a connectivity it does not know yet (mesh only) first."""
+    kind = model.input_kind
+    if not model.per_connectivity and member.name not in model.connectivities:
+        model.add_connectivity(member.connectivity(kind))
+    outputs = reconstruct(model, member.inputs(kind, split), batch_size=batch_size, device=device, key=member.name)
+    return member.to_irregular(outputs, kind)
+
+
 def per_shape_errors(
-    models: Mapping[str, MeshAutoencoder],
-    sequences: Sequence[MeshSequence],
+    models: TrainedModels | Mapping[str, MeshAutoencoder],
+    members: Sequence[CollectionMember | MeshSequence],
     split: str = "test",
     shape_key: Sequence[str] | None = None,
     device: str = "auto",
+    batch_size: int = 64,
 ) -> pd.DataFrame:
-    """RecErr, eq. (8.1), of every ``split`` frame of every sequence, one row per shape.
+    """RecErr, eq. (8.1), of every ``split`` frame of every member on its irregular mesh, one row per shape.
 
-    Columns: ``sequence, frame, frame_label, n_vertices, rec_err`` and the sequences' per-frame
-    attributes. With ``shape_key`` (attribute names, e.g. ``["simulation", "timestep"]``) the
-    frames of different sequences that share those attribute values form one shape: their
-    errors are summed (the sum of eq. (8.1) runs over all of the shape's vertices).
+    Columns: ``sequence, connectivity, model_input, test_only, frame, frame_label, n_vertices
+    (irregular), n_model_vertices, rec_err`` and the sequences' per-frame attributes. With
+    ``shape_key`` (attribute names, e.g. ``["simulation", "timestep"]``) the frames of different
+    sequences that share those attribute values form one shape: their errors are summed (the
+    sum of eq. (8.1) runs over all of the shape's vertices).
     """
-    missing = [s.name for s in sequences if s.name not in models]
-    if missing:
-        raise ValueError(f"no trained model for sequences {missing}; have {sorted(models)}")
+    if not isinstance(models, TrainedModels):
+        models = TrainedModels(per_sequence=dict(models))
     rows = []
-    for sequence in sequences:
-        indices = sequence.indices(split)
+    for member in as_members(members):
+        indices = member.sequence.indices(split)
         if indices.size == 0:
             continue
-        truth = sequence.vertices[indices].astype(np.float64)
-        errors = reconstruction_error(truth, reconstruct(models[sequence.name], truth, device=device))
+        model = models.model_for(member.name)
+        truth = member.sequence.vertices[indices].astype(np.float64)
+        errors = reconstruction_error(truth, reconstruct_irregular(model, member, split, batch_size, device))
         frame = {
-            "sequence": sequence.name,
-            "frame": indices,
-            "frame_label": [sequence.frame_labels[i] for i in indices],
-            "n_vertices": sequence.n_vertices,
-            "rec_err": errors,
+            "sequence": member.name, "connectivity": f"{member.name} ({member.sequence.n_vertices} V)",
+            "model_input": model.input_kind, "test_only": member.test_only,
+            "frame": indices, "frame_label": [member.sequence.frame_labels[i] for i in indices],
+            "n_vertices": member.sequence.n_vertices,
+            "n_model_vertices": member.inputs(model.input_kind)[:1].shape[1], "rec_err": errors,
         }
-        for key, values in sequence.attributes.items():
+        for key, values in member.sequence.attributes.items():
             frame[key] = [values[i] for i in indices]
         rows.append(pd.DataFrame(frame))
     if not rows:

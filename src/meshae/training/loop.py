@@ -27,7 +27,7 @@ import os
 import random
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Protocol, Sequence
+from typing import Any, Mapping, Protocol, Sequence
 
 import numpy as np
 import torch
@@ -44,6 +44,7 @@ __all__ = [
     "resolve_device",
     "seed_everything",
     "epoch_permutation",
+    "epoch_batches",
     "train_model",
     "load_checkpoint",
 ]
@@ -137,6 +138,25 @@ def epoch_permutation(n_frames: int, seed: int, epoch: int) -> torch.Tensor:
     return torch.randperm(n_frames, generator=generator)
 
 
+def epoch_batches(sizes: Mapping[str, int], batch_size: int, seed: int, epoch: int) -> list[tuple[str, torch.Tensor]]:
+    """The batches of one epoch over (connectivity, frame) pairs, a function of ``(seed, epoch)`` only.
+
+    Frames of different connectivities have different vertex counts, so a batch holds frames
+    of one connectivity: each connectivity's frames are shuffled and cut into batches, and the
+    batches of all connectivities are shuffled together, so that a joint model sees the
+    connectivities interleaved. With one connectivity this is :func:`epoch_permutation` cut
+    into consecutive batches.
+    """
+    batches: list[tuple[str, torch.Tensor]] = []
+    for index, (key, size) in enumerate(sizes.items()):
+        order = epoch_permutation(size, seed + 7919 * index, epoch)
+        batches += [(key, order[start : start + batch_size]) for start in range(0, size, batch_size)]
+    if len(sizes) > 1:
+        generator = torch.Generator().manual_seed(seed * 1_000_003 + epoch + 104_729)
+        batches = [batches[i] for i in torch.randperm(len(batches), generator=generator).tolist()]
+    return batches
+
+
 def _rng_state() -> dict[str, Any]:
     state: dict[str, Any] = {"torch": torch.get_rng_state()}
     if torch.cuda.is_available():
@@ -174,9 +194,21 @@ def _as_tensor(vertices: np.ndarray | torch.Tensor, device: torch.device) -> tor
     return tensor.to(device=device, dtype=torch.float32)
 
 
+def _training_frames(model: MeshAutoencoder, train_vertices, device: torch.device, description: str) -> dict[str, torch.Tensor]:
+    """``{key: (T_k, n_k, 3)}`` float32 tensors on the device, checked against the model."""
+    if not isinstance(train_vertices, Mapping):
+        train_vertices = {None: train_vertices}
+    data = {key: _as_tensor(frames, device) for key, frames in train_vertices.items()}
+    if not data or all(frames.shape[0] == 0 for frames in data.values()):
+        raise ValueError(f"{description}: no training frames")
+    for key, frames in data.items():
+        model.check_input(frames, key)
+    return {key: frames for key, frames in data.items() if frames.shape[0] > 0}
+
+
 def train_model(
     model: MeshAutoencoder,
-    train_vertices: np.ndarray | torch.Tensor,
+    train_vertices: np.ndarray | torch.Tensor | Mapping[str, np.ndarray | torch.Tensor],
     settings: TrainSettings,
     checkpoint_path: str | Path | None = None,
     fingerprint: str = "",
@@ -184,25 +216,27 @@ def train_model(
     description: str = "train",
     reinitialize: bool = True,
 ) -> TrainResult:
-    """Fit ``model`` on the training frames ``(T, n, 3)``; the model is left on the device.
+    """Fit ``model`` on its training frames; the model is left on the device.
 
     Args:
         model: a :class:`MeshAutoencoder`; a ``closed_form`` one is fitted by ``model.fit``.
-        train_vertices: training frames of the model's connectivity.
+        train_vertices: the training frames ``(T, n, 3)`` of a per-connectivity model, or
+            ``{connectivity key: (T_k, n_k, 3)}`` for a joint model (keys it knows through
+            ``add_connectivity``); batches are drawn by :func:`epoch_batches`.
         settings: optimization settings.
         checkpoint_path: where to keep the resumable checkpoint. If it exists and carries the
             same ``fingerprint``, training resumes after its epoch (a finished run returns at
             once); a checkpoint with another fingerprint is ignored and overwritten.
         fingerprint: identifies the configuration (e.g. a hash of the resolved config).
-        callbacks: called as ``callback(epoch, {"train_loss": ...})`` after every epoch
-            (epochs count from 1).
+        callbacks: called as ``callback(epoch, {"train_loss": ..., "train_loss/<key>": ...})``
+            after every epoch (epochs count from 1).
         description: label of the progress bar and of error messages.
         reinitialize: re-draw the initial weights (every submodule's ``reset_parameters``) after
             seeding, so that the seed alone fixes the initialization whatever the global RNG
             state was when the model was built; False keeps given weights (fine-tuning).
 
     Raises:
-        TrainingDivergedError: the loss became NaN/inf (message names epoch and batch).
+        TrainingDivergedError: the loss became NaN/inf (message names epoch, batch and connectivity).
     """
     if settings.threads > 0:
         torch.set_num_threads(settings.threads)
@@ -213,10 +247,7 @@ def train_model(
             if module is not model and hasattr(module, "reset_parameters"):
                 module.reset_parameters()
     model.to(device)
-    data = _as_tensor(train_vertices, device)
-    model.check_input(data)
-    if data.shape[0] == 0:
-        raise ValueError(f"{description}: no training frames")
+    data = _training_frames(model, train_vertices, device, description)
     checkpoint_path = None if checkpoint_path is None else Path(checkpoint_path)
 
     if model.closed_form:
@@ -227,19 +258,7 @@ def train_model(
     optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr, weight_decay=settings.weight_decay,
                                  fused=device.type in ("cpu", "cuda"))
     result = TrainResult(device=str(device))
-    start_epoch = 0
-    if checkpoint_path is not None and checkpoint_path.exists():
-        payload = load_checkpoint(checkpoint_path, map_location=device)
-        if payload.get("fingerprint") == fingerprint:
-            model.load_state_dict(payload["model"])
-            optimizer.load_state_dict(payload["optimizer"])
-            _set_rng_state(payload["rng"])
-            result.history = list(payload["history"])
-            start_epoch = int(payload["epoch"])
-            result.resumed_from_epoch = start_epoch
-            log.info("%s: resuming after epoch %d from %s", description, start_epoch, checkpoint_path)
-        else:
-            log.warning("%s: %s belongs to another configuration; starting afresh", description, checkpoint_path)
+    start_epoch = _resume(model, optimizer, result, checkpoint_path, fingerprint, device, description)
 
     def save(epoch: int) -> None:
         if checkpoint_path is not None:
@@ -249,27 +268,12 @@ def train_model(
                 "optimizer": optimizer.state_dict(), "rng": _rng_state(), "history": result.history,
             })
 
-    n_frames = data.shape[0]
+    sizes = {key: frames.shape[0] for key, frames in data.items()}
     bar = tqdm(range(start_epoch + 1, settings.epochs + 1), desc=description, disable=not settings.progress,
                initial=start_epoch, total=settings.epochs, leave=False)
     for epoch in bar:
-        model.train()
-        order = epoch_permutation(n_frames, settings.seed, epoch).to(device)
-        total, seen = 0.0, 0
-        for batch_index, start in enumerate(range(0, n_frames, settings.batch_size)):
-            batch = data[order[start : start + settings.batch_size]]
-            loss = model.loss(batch, model(batch))
-            if not torch.isfinite(loss):
-                raise TrainingDivergedError(
-                    f"{description}: loss became {loss.item()} at epoch {epoch}, batch {batch_index + 1} "
-                    f"(lr={settings.lr}); lower train.lr or check the input data"
-                )
-            optimizer.zero_grad(set_to_none=True)
-            loss.backward()
-            optimizer.step()
-            total += loss.item() * batch.shape[0]
-            seen += batch.shape[0]
-        metrics = {"train_loss": total / seen}
+        metrics = _train_epoch(model, optimizer, data, epoch_batches(sizes, settings.batch_size, settings.seed, epoch),
+                               epoch, settings, description)
         result.history.append(metrics)
         bar.set_postfix(loss=f"{metrics['train_loss']:.3g}")
         for callback in callbacks:
@@ -281,9 +285,54 @@ def train_model(
     return result
 
 
+def _resume(model, optimizer, result: TrainResult, checkpoint_path: Path | None, fingerprint: str,
+            device: torch.device, description: str) -> int:
+    """Load a checkpoint of the same configuration; the epoch it ended (0 = start afresh)."""
+    if checkpoint_path is None or not checkpoint_path.exists():
+        return 0
+    payload = load_checkpoint(checkpoint_path, map_location=device)
+    if payload.get("fingerprint") != fingerprint:
+        log.warning("%s: %s belongs to another configuration; starting afresh", description, checkpoint_path)
+        return 0
+    model.load_state_dict(payload["model"])
+    model.to(device)
+    optimizer.load_state_dict(payload["optimizer"])
+    _set_rng_state(payload["rng"])
+    result.history = list(payload["history"])
+    result.resumed_from_epoch = int(payload["epoch"])
+    log.info("%s: resuming after epoch %d from %s", description, result.resumed_from_epoch, checkpoint_path)
+    return result.resumed_from_epoch
+
+
+def _train_epoch(model, optimizer, data: Mapping[Any, torch.Tensor], batches, epoch: int,
+                 settings: TrainSettings, description: str) -> dict[str, float]:
+    """One pass over the batches; the frame-weighted mean loss, overall and per connectivity."""
+    model.train()
+    totals: dict[Any, float] = {key: 0.0 for key in data}
+    seen: dict[Any, int] = {key: 0 for key in data}
+    for batch_index, (key, index) in enumerate(batches):
+        batch = data[key][index.to(data[key].device)]
+        loss = model.training_loss(batch, key)
+        if not torch.isfinite(loss):
+            where = "" if key is None else f", connectivity {key!r}"
+            raise TrainingDivergedError(
+                f"{description}: loss became {loss.item()} at epoch {epoch}, batch {batch_index + 1}{where} "
+                f"(lr={settings.lr}); lower train.lr or check the input data"
+            )
+        optimizer.zero_grad(set_to_none=True)
+        loss.backward()
+        optimizer.step()
+        totals[key] += loss.item() * batch.shape[0]
+        seen[key] += batch.shape[0]
+    metrics = {"train_loss": sum(totals.values()) / sum(seen.values())}
+    if len(data) > 1:
+        metrics.update({f"train_loss/{key}": totals[key] / seen[key] for key in data})
+    return metrics
+
+
 def _fit_closed_form(
     model: MeshAutoencoder,
-    data: torch.Tensor,
+    data: Mapping[Any, torch.Tensor],
     settings: TrainSettings,
     checkpoint_path: Path | None,
     fingerprint: str,
@@ -294,7 +343,8 @@ def _fit_closed_form(
     with torch.no_grad():
         model.fit(data)
         model.eval()
-        loss = float(model.loss(data, model(data)))
+        total = sum(float(model.loss(frames, model(frames, key), key)) * frames.shape[0] for key, frames in data.items())
+        loss = total / sum(frames.shape[0] for frames in data.values())
     metrics = {"train_loss": loss}
     for callback in callbacks:
         callback(1, metrics)

@@ -30,15 +30,16 @@ class PCAAutoencoder(MeshAutoencoder):
     closed_form = True
 
     def __init__(self, n_vertices: int, latent_dim: int):
-        super().__init__(n_vertices, latent_dim)
+        super().__init__(latent_dim, n_vertices)
         dim = 3 * self.n_vertices
         self.register_buffer("mean", torch.zeros(dim, dtype=torch.float64))
         self.register_buffer("components", torch.zeros(self.latent_dim, dim, dtype=torch.float64))
         self.register_buffer("singular_values", torch.zeros(self.latent_dim, dtype=torch.float64))
         self.register_buffer("fitted", torch.zeros((), dtype=torch.bool))
 
-    def fit(self, train_vertices: torch.Tensor) -> None:
+    def fit(self, train) -> None:
         """Mean and leading ``hr`` right singular vectors of the centred training frames."""
+        train_vertices = self.single(train)
         self.check_input(train_vertices)
         n_frames, dim = train_vertices.shape[0], 3 * self.n_vertices
         max_rank = min(n_frames, dim)
@@ -59,13 +60,12 @@ class PCAAutoencoder(MeshAutoencoder):
         if not bool(self.fitted):
             raise RuntimeError("PCAAutoencoder is not fitted: call fit() (or load a checkpoint) first")
 
-    def encode(self, vertices: torch.Tensor) -> torch.Tensor:
-        self.check_input(vertices)
+    def encode(self, vertices: torch.Tensor, key: str | None = None) -> torch.Tensor:
         self._require_fit()
         flat = vertices.reshape(vertices.shape[0], -1).to(torch.float64)
         return ((flat - self.mean) @ self.components.T).to(vertices.dtype)
 
-    def decode(self, latent: torch.Tensor) -> torch.Tensor:
+    def decode(self, latent: torch.Tensor, key: str | None = None) -> torch.Tensor:
         self._require_fit()
         flat = self.mean + latent.to(torch.float64) @ self.components
         return flat.reshape(latent.shape[0], self.n_vertices, 3).to(latent.dtype)

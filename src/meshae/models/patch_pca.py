@@ -1,0 +1,111 @@
+"""Patch PCA: the linear counterpart of CoSMA (§5.2) — one PCA for the patches of all shapes.
+
+Every SR mesh of level ``rl`` is cut into its regular patches (one per base face,
+:mod:`meshae.patches`); each patch is translated to zero mean (§8.4: the patch centres are kept
+to reassemble) and flattened to ``3P`` values in its grid order. One PCA with ``hr_p``
+components (``latent_dim``, 10 as CoSMA's Table 5.1) is fitted in closed form on the centred
+training patches of all connectivities together; a shape's embedding is the concatenation of its
+patch codes, ``hr = hr_p × #patches`` (§5.2.4). Decoding maps each code back to a patch, adds the
+patch's centre and averages the copies of vertices shared by neighbouring patches.
+
+None of the thesis's tables has this model: it tells whether CoSMA's nonlinear patch
+autoencoders earn their cost over the best linear map with the same patch-wise sharing.
+Patches are taken in the orientation of their base face; the rotation augmentation and the
+padding of CoSMA do not apply to a PCA.
+"""
+
+from __future__ import annotations
+
+from typing import Mapping
+
+import torch
+
+from meshae.models.base import ConnectivityInfo, MeshAutoencoder, register_model
+from meshae.patches import assemble_patches, centre_patches, extract_patches
+
+__all__ = ["PatchPCA"]
+
+
+@register_model("patch_pca")
+class PatchPCA(MeshAutoencoder):
+    """Joint closed-form patch autoencoder on SR meshes.
+
+    Args:
+        latent_dim: ``hr_p``, principal components per patch.
+        level: SR refinement level of the patches (4 as the thesis's CoSMA; checked against
+            every connectivity).
+    """
+
+    closed_form = True
+    per_connectivity = False
+    input_kind = "semiregular"
+
+    def __init__(self, latent_dim: int, level: int = 4):
+        super().__init__(latent_dim)
+        self.level = int(level)
+        side = 2**self.level
+        self.patch_size = (side + 1) * (side + 2) // 2
+        dim = 3 * self.patch_size
+        if self.latent_dim > dim:
+            raise ValueError(f"latent_dim (hr_p) = {self.latent_dim} exceeds the {dim} coordinates of a level-{level} patch")
+        self.register_buffer("mean", torch.zeros(dim, dtype=torch.float64))
+        self.register_buffer("components", torch.zeros(self.latent_dim, dim, dtype=torch.float64))
+        self.register_buffer("singular_values", torch.zeros(self.latent_dim, dtype=torch.float64))
+        self.register_buffer("fitted", torch.zeros((), dtype=torch.bool))
+        self._tables: dict[str, torch.Tensor] = {}
+
+    def build_context(self, info: ConnectivityInfo) -> None:
+        if info.level != self.level:
+            raise ValueError(f"PatchPCA(level={self.level}): connectivity {info.key!r} is an SR mesh of level {info.level}")
+        self._tables[info.key] = torch.as_tensor(info.patch_vertices, dtype=torch.long)
+
+    def _table(self, key: str, device: torch.device) -> torch.Tensor:
+        table = self._tables[self._key(key)]
+        if table.device != device:
+            table = self._tables[key] = table.to(device)
+        return table
+
+    def normalize(self, vertices, key=None):
+        """Patches of the mesh, each translated to zero mean; the state is the patch centres."""
+        patches = extract_patches(vertices, self._table(key, vertices.device))
+        return centre_patches(patches)
+
+    def denormalize(self, output, state, key=None):
+        table = self._table(key, output.device)
+        return assemble_patches(output + state, table, self.connectivities[key].n_vertices)
+
+    def fit(self, train: Mapping[str, torch.Tensor]) -> None:
+        """Mean and leading ``hr_p`` right singular vectors of all centred training patches."""
+        rows = []
+        for key, frames in train.items():
+            self.check_input(frames, key)
+            patches, _ = self.normalize(frames, key)
+            rows.append(patches.reshape(-1, 3 * self.patch_size).to(torch.float64))
+        data = torch.cat(rows)
+        if self.latent_dim > min(data.shape):
+            raise ValueError(f"PatchPCA latent_dim (hr_p) = {self.latent_dim} exceeds the rank {min(data.shape)} "
+                             f"of {data.shape[0]} training patches")
+        mean = data.mean(dim=0)
+        _, singular_values, vh = torch.linalg.svd(data - mean, full_matrices=False)
+        self.mean.copy_(mean)
+        self.components.copy_(vh[: self.latent_dim])
+        self.singular_values.copy_(singular_values[: self.latent_dim])
+        self.fitted.fill_(True)
+
+    def _require_fit(self) -> None:
+        if not bool(self.fitted):
+            raise RuntimeError("PatchPCA is not fitted: call fit() (or load a checkpoint) first")
+
+    def encode(self, inputs: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        """Centred patches ``(B, nb, P, 3)`` → concatenated patch codes ``(B, nb · hr_p)``."""
+        self._require_fit()
+        flat = inputs.reshape(*inputs.shape[:2], -1).to(torch.float64)
+        codes = (flat - self.mean) @ self.components.T
+        return codes.reshape(inputs.shape[0], -1).to(inputs.dtype)
+
+    def decode(self, latent: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        """Concatenated codes ``(B, nb · hr_p)`` → centred patches ``(B, nb, P, 3)``."""
+        self._require_fit()
+        codes = latent.reshape(latent.shape[0], -1, self.latent_dim).to(torch.float64)
+        flat = self.mean + codes @ self.components
+        return flat.reshape(*codes.shape[:2], self.patch_size, 3).to(latent.dtype)

@@ -1,0 +1,237 @@
+"""SR collections: a prepared mesh collection remeshed to semi-regular connectivity (§6.2.4, §7.2).
+
+For every sequence (one irregular connectivity) of a prepared collection, the remeshing of its
+template (:func:`meshae.remesh.pipeline.remesh_mesh`, cached by content) is transferred to every
+frame through the barycentric parametrization ``sr_on_ir``. The SR collection keeps, per
+sequence, in the data contract of :mod:`meshae.datasets.contract`:
+
+* ``<name>.npz`` / ``<name>.json`` — a :class:`MeshSequence` of the SR frames and SR faces, with
+  the irregular sequence's split, frame labels and attributes;
+* ``<name>.sr.npz`` — the SR hierarchy of the template (base mesh, level, patch table, vertex
+  levels) and the parametrization both ways (SR→IR ``sr_on_ir`` and IR→SR ``ir_on_sr``
+  barycentric maps), so that a reconstruction on the SR mesh can be carried back to the
+  irregular mesh (:meth:`SemiRegularSequence.to_irregular`), where RecErr is measured (§8.2).
+
+Both maps are affine-invariant (rows sum to one), so SR frames of *normalized* irregular frames
+are the normalized SR frames: :meth:`SemiRegularSequence.from_irregular` is how models get their
+SR inputs in the tables' [-1, 1] frame. SYN is already semi-regular (one patch):
+:func:`native_semiregular` wraps it with identity maps.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from meshae.datasets.contract import MeshSequence, load_sequence, save_sequence
+from meshae.errors import MeshDataError
+from meshae.remesh.parametrize import BarycentricMap, Parametrization
+from meshae.remesh.subdivide import SemiRegularMesh, grid_faces
+from meshae.utils.atomic import atomic_path, atomic_write_text
+
+__all__ = [
+    "SemiRegularSequence", "semiregular_sequence", "native_semiregular", "identity_map",
+    "save_sr_collection", "load_sr_collection", "prepare_sr_collection",
+]
+
+SR_FORMAT_VERSION = 1
+_HIERARCHY = ("base_vertices", "base_faces", "vertices", "faces", "face_base", "patch_vertices", "vertex_level")
+
+
+@dataclass(eq=False)
+class SemiRegularSequence:
+    """One irregular sequence remeshed to SR connectivity.
+
+    Attributes:
+        sequence: the SR frames (``faces`` = SR faces), split/labels/attributes of the IR sequence.
+        hierarchy: the template's SR mesh (patch table, base mesh, level).
+        parametrization: ``sr_on_ir`` (SR vertices on IR faces) and ``ir_on_sr`` (IR vertices on SR faces).
+        ir_faces: faces of the irregular connectivity (the target of ``sr_on_ir``).
+    """
+
+    sequence: MeshSequence
+    hierarchy: SemiRegularMesh
+    parametrization: Parametrization
+    ir_faces: np.ndarray
+
+    @property
+    def name(self) -> str:
+        return self.sequence.name
+
+    @property
+    def n_ir_vertices(self) -> int:
+        return self.parametrization.sr_on_ir.n_target_vertices
+
+    def from_irregular(self, ir_frames: np.ndarray) -> np.ndarray:
+        """SR frames ``(T, n_sr, 3)`` of irregular frames ``(T, n_ir, 3)`` (any similarity frame)."""
+        return self.parametrization.sr_on_ir.apply(ir_frames)
+
+    def to_irregular(self, sr_values: np.ndarray) -> np.ndarray:
+        """Carry SR vertex values ``(..., n_sr, d)`` (e.g. a reconstruction) back to the irregular mesh."""
+        return self.parametrization.ir_on_sr.apply(sr_values)
+
+
+def _check_same_connectivity(ir: MeshSequence, ir_faces: np.ndarray, n_ir: int, what: str) -> None:
+    if n_ir != ir.n_vertices or np.asarray(ir_faces).shape != ir.faces.shape or not np.array_equal(ir_faces, ir.faces):
+        raise MeshDataError(
+            f"{what} was made for another connectivity ({n_ir} vertices, {len(ir_faces)} faces) than the "
+            f"sequence ({ir.n_vertices} vertices, {len(ir.faces)} faces); re-run the remeshing", ir.name,
+        )
+
+
+def semiregular_sequence(ir: MeshSequence, remeshing) -> SemiRegularSequence:
+    """The SR sequence of ``ir`` from the remeshing of its template (a :class:`RemeshResult`)."""
+    param = remeshing.parametrization
+    _check_same_connectivity(ir, remeshing.ir_faces, param.sr_on_ir.n_target_vertices, f"remeshing {remeshing.key[:12]}")
+    frames = param.sr_on_ir.apply(np.asarray(ir.vertices, dtype=np.float64))
+    sr_seq = replace(ir, faces=remeshing.sr.faces, vertices=frames.astype(np.float32),
+                     source=f"{ir.source} (remeshed: {remeshing.key[:12]})",
+                     info={**ir.info, "remeshing": {"key": remeshing.key, "config": remeshing.config,
+                                                    "n_base_faces": remeshing.sr.n_base_faces, "level": remeshing.sr.level,
+                                                    "n_ir_vertices": ir.n_vertices}})
+    return SemiRegularSequence(sr_seq, remeshing.sr, param, np.asarray(ir.faces, dtype=np.int64))
+
+
+def identity_map(faces: np.ndarray, n_vertices: int) -> BarycentricMap:
+    """Every vertex of a mesh as a barycentric point of itself (one corner of a face holding it)."""
+    faces = np.asarray(faces, dtype=np.int64)
+    corner_of = np.full(n_vertices, -1, dtype=np.int64)
+    flat = faces.reshape(-1)
+    corner_of[flat[::-1]] = np.arange(flat.size)[::-1]  # first corner (face, slot) holding each vertex
+    if (corner_of < 0).any():
+        raise MeshDataError(f"{int((corner_of < 0).sum())} vertices lie in no face; no identity parametrization")
+    barycentric = np.zeros((n_vertices, 3))
+    barycentric[np.arange(n_vertices), corner_of % 3] = 1.0
+    return BarycentricMap(corner_of // 3, barycentric, faces, n_vertices)
+
+
+def native_semiregular(sequence: MeshSequence, patch_vertices: np.ndarray, level: int) -> SemiRegularSequence:
+    """A sequence that is semi-regular already (SYN, §7.1.4) with its patch table; identity maps.
+
+    ``patch_vertices (nb, P)`` lists the vertex of every grid point ``(i, j)`` of each patch in
+    the order of :mod:`meshae.remesh.subdivide`; the base mesh is the patches' corners.
+    """
+    patch_vertices = np.asarray(patch_vertices, dtype=np.int64)
+    side = 2**level
+    if patch_vertices.ndim != 2 or patch_vertices.shape[1] != (side + 1) * (side + 2) // 2:
+        raise MeshDataError(f"patch table of shape {patch_vertices.shape} does not fit level {level}", sequence.name)
+    corners = patch_vertices[:, [0, side * (side + 1) - (side * (side - 1)) // 2, side]]  # (0,0), (N,0), (0,N)
+    template = np.asarray(sequence.vertices[0], dtype=np.float64)
+    vertex_level = np.full(sequence.n_vertices, level, dtype=np.int64)
+    vertex_level[np.unique(corners)] = 0
+    # base faces index the SR vertices, as in subdivide() (whose base vertices come first);
+    # base_vertices[base_faces] are the corner positions
+    hierarchy = SemiRegularMesh(
+        base_vertices=template, base_faces=corners, level=int(level), vertices=template,
+        faces=patch_vertices[:, grid_faces(side)].reshape(-1, 3),
+        face_base=np.repeat(np.arange(len(patch_vertices)), side * side), patch_vertices=patch_vertices,
+        vertex_level=vertex_level,
+    )
+    same = identity_map(sequence.faces, sequence.n_vertices)
+    param = Parametrization(sr_on_ir=same, ir_on_sr=same, sr_distance=np.zeros(sequence.n_vertices),
+                            ir_distance=np.zeros(sequence.n_vertices))
+    sr_seq = replace(sequence, info={**sequence.info, "remeshing": {"native": True, "level": int(level),
+                                                                    "n_base_faces": len(patch_vertices)}})
+    return SemiRegularSequence(sr_seq, hierarchy, param, np.asarray(sequence.faces, dtype=np.int64))
+
+
+# --------------------------------------------------------------------------- on disk
+
+
+def _sr_arrays(item: SemiRegularSequence) -> dict[str, np.ndarray]:
+    arrays = {f"sr_{name}": np.asarray(getattr(item.hierarchy, name)) for name in _HIERARCHY}
+    param = item.parametrization
+    arrays.update(
+        format_version=np.array(SR_FORMAT_VERSION), sr_level=np.array(item.hierarchy.level), ir_faces=item.ir_faces,
+        sr_on_ir_face=param.sr_on_ir.face_index, sr_on_ir_barycentric=param.sr_on_ir.barycentric,
+        ir_on_sr_face=param.ir_on_sr.face_index, ir_on_sr_barycentric=param.ir_on_sr.barycentric,
+        sr_distance=param.sr_distance, ir_distance=param.ir_distance,
+        n_ir_vertices=np.array(param.sr_on_ir.n_target_vertices),
+    )
+    return arrays
+
+
+def _from_sr_arrays(sequence: MeshSequence, arrays: Mapping[str, np.ndarray], path: Path) -> SemiRegularSequence:
+    if int(arrays["format_version"]) != SR_FORMAT_VERSION:
+        raise MeshDataError(f"SR file format {int(arrays['format_version'])}, expected {SR_FORMAT_VERSION}", path)
+    hierarchy = SemiRegularMesh(level=int(arrays["sr_level"]), **{n: np.asarray(arrays[f"sr_{n}"]) for n in _HIERARCHY})
+    ir_faces = np.asarray(arrays["ir_faces"])
+    n_ir, n_sr = int(arrays["n_ir_vertices"]), hierarchy.n_vertices
+    if n_sr != sequence.n_vertices:
+        raise MeshDataError(f"SR hierarchy has {n_sr} vertices, the SR frames {sequence.n_vertices}", path)
+    param = Parametrization(
+        sr_on_ir=BarycentricMap(np.asarray(arrays["sr_on_ir_face"]), np.asarray(arrays["sr_on_ir_barycentric"]), ir_faces, n_ir),
+        ir_on_sr=BarycentricMap(np.asarray(arrays["ir_on_sr_face"]), np.asarray(arrays["ir_on_sr_barycentric"]),
+                                np.asarray(sequence.faces, dtype=np.int64), n_sr),
+        sr_distance=np.asarray(arrays["sr_distance"]), ir_distance=np.asarray(arrays["ir_distance"]),
+    )
+    return SemiRegularSequence(sequence, hierarchy, param, ir_faces)
+
+
+def save_sr_collection(items: Sequence[SemiRegularSequence], directory: str | Path, info: Mapping | None = None) -> Path:
+    """Write every SR sequence (frames + ``.sr.npz``) and ``index.json`` last, atomically."""
+    directory = Path(directory)
+    for item in items:
+        save_sequence(item.sequence, directory)
+        with atomic_path(directory / f"{item.name}.sr.npz") as tmp:
+            with open(tmp, "wb") as handle:
+                np.savez_compressed(handle, **_sr_arrays(item))
+    index = {"format_version": SR_FORMAT_VERSION, "kind": "semiregular", "sequences": [i.name for i in items],
+             "info": dict(info or {})}
+    return atomic_write_text(directory / "index.json", json.dumps(index, indent=1, default=str))
+
+
+def load_sr_collection(directory: str | Path) -> dict[str, SemiRegularSequence]:
+    """``{sequence name: SemiRegularSequence}`` of a collection written by :func:`save_sr_collection`."""
+    directory = Path(directory)
+    index_path = directory / "index.json"
+    if not index_path.exists():
+        raise MeshDataError("not a prepared SR collection (index.json missing); run the prepare_sr stage", directory)
+    index = json.loads(index_path.read_text())
+    if index.get("kind") != "semiregular":
+        raise MeshDataError("index.json is not that of an SR collection", index_path)
+    items = {}
+    for name in index["sequences"]:
+        path = directory / f"{name}.sr.npz"
+        if not path.exists():
+            raise MeshDataError("SR hierarchy file is missing", path)
+        with np.load(path, allow_pickle=False) as data:
+            arrays = {key: data[key] for key in data.files}
+        items[name] = _from_sr_arrays(load_sequence(directory / f"{name}.npz"), arrays, path)
+    return items
+
+
+def prepare_sr_collection(
+    sequences: Sequence[MeshSequence],
+    out_dir: str | Path,
+    remeshings: Mapping[str, str | Path] | None = None,
+    native: Mapping[str, tuple[np.ndarray, int]] | None = None,
+    info: Mapping | None = None,
+) -> Path:
+    """Build and save the SR collection of ``sequences``.
+
+    Args:
+        remeshings: ``{sequence name: remeshing npz}`` (:func:`meshae.remesh.pipeline.save_remeshing`
+            of its template; Table 7.1's remesh jobs write them).
+        native: ``{sequence name: (patch table, level)}`` for sequences that are SR already (SYN).
+
+    Raises:
+        MeshDataError: a sequence has neither, or its remeshing belongs to another connectivity.
+    """
+    from meshae.remesh.pipeline import load_remeshing
+
+    remeshings, native = dict(remeshings or {}), dict(native or {})
+    items = []
+    for sequence in sequences:
+        if sequence.name in native:
+            items.append(native_semiregular(sequence, *native[sequence.name]))
+        elif sequence.name in remeshings:
+            items.append(semiregular_sequence(sequence, load_remeshing(remeshings[sequence.name])))
+        else:
+            raise MeshDataError("no remeshing given for this sequence (and it is not natively semi-regular)", sequence.name)
+    return save_sr_collection(items, out_dir, info={**dict(info or {}),
+                                                    "remeshings": {k: str(v) for k, v in remeshings.items()}})

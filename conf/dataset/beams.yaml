@@ -10,8 +10,9 @@ params:
   n_simulations: 32
   n_timesteps: 30
   seed: 0
+  components: null  # null: all six; or a list of component names (meshae.datasets.beams.COMPONENTS)
 latent_dim: 10  # hr_p = 10 per patch in the thesis; one global code per component here
-normalization:
+normalization:  # the [-1, 1] frame of Table 7.1 too, so its remeshing error is the floor of SR models here
   mode: sequence
-  method: centered
+  method: minmax
 semiregular: remesh  # SR collection (prepare_sr): each sequence's template remeshed by Table 7.1's remesh jobs

@@ -15,5 +15,5 @@ table:
     - "RecErr, eq. (8.1), per component mesh (sum over its vertices), averaged over components and test frames as Table 8.4 does."
     - "BEAMS is generated here as a stand-in for the unavailable TRUCK data: the thesis numbers are for TRUCK and only indicative."
 train:
-  epochs: 30
+  epochs: 100  # as table_8_4: the two tables share their runs
   batch_size: 64

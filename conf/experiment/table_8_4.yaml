@@ -7,5 +7,4 @@ table:
   name: table_8_4
   title: "Table 8.4 on BEAMS (thesis: TRUCK)"
   include_thesis_models: true
-train:
-  epochs: 100
+  models: [pca, fc_ae, patch_pca]

@@ -6,5 +6,3 @@ defaults:
 table:
   name: table_8_5
   title: "Table 8.5: reconstruction errors (x100) on SYN"
-train:
-  epochs: 200

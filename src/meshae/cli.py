@@ -1,4 +1,4 @@
-"""Console scripts: ``meshae-prepare``, ``meshae-train``, ``meshae-evaluate``, ``meshae-table``.
+"""Console scripts: ``meshae-prepare``, ``meshae-prepare-sr``, ``meshae-train``, ``meshae-evaluate``, ``meshae-table``.
 
 Each is a thin Hydra wrapper (``@hydra.main`` on ``conf/config.yaml``) over one function of
 :mod:`meshae.run.steps`, so every key can be overridden on the command line::
@@ -16,7 +16,7 @@ import logging
 import sys
 from typing import Callable
 
-__all__ = ["prepare", "train", "evaluate", "table"]
+__all__ = ["prepare", "prepare_sr", "train", "evaluate", "table"]
 
 log = logging.getLogger("meshae")
 
@@ -56,6 +56,12 @@ def prepare() -> None:
     from meshae.run.steps import prepare_step
 
     _entry(prepare_step)()
+
+
+def prepare_sr() -> None:
+    from meshae.run.steps import prepare_sr_step
+
+    _entry(prepare_sr_step)()
 
 
 def train() -> None:

@@ -29,6 +29,6 @@ def test_prepare_then_diverging_training_then_print_composed_config(tmp_path):
                     f"paths.results={tmp_path}", "tracking.enabled=false")
     assert diverged.returncode == 1
     assert "FullyConnectedAutoencoder[syn]: loss became nan at epoch 1, batch 2" in diverged.stdout + diverged.stderr
-    assert not (tmp_path / "train/smoke/syn_tiny/fc_ae/seed0/model.pt").exists()
+    assert not list(tmp_path.glob("train/syn_tiny/fc_ae/*/model.pt"))
     shown = _run("meshae-train", "experiment=beams", "model=fc_ae", "--cfg", "job")
     assert shown.returncode == 0 and "hidden:\n  - 128" in shown.stdout and "name: beams" in shown.stdout

@@ -26,7 +26,7 @@ def test_every_experiment_file_composes_with_each_of_its_runs():
         assert {spec.dataset for spec in plan} == set(cfg.table.datasets)
         assert {spec.model for spec in plan} == set(cfg.table.models)
         for spec in plan:
-            assert spec.run_dir.endswith(f"train/{name}/{spec.dataset}/{spec.model}/seed{spec.seed}")
+            assert spec.run_dir.endswith(f"train/{spec.dataset}/{spec.model}/seed{spec.seed}-{spec.config_hash}")
         if name in THESIS_TABLES:
             assert cfg.table.thesis_table == THESIS_TABLES[name]
 
@@ -48,8 +48,11 @@ def test_an_experiment_may_not_change_shared_prepared_data(tmp_path, monkeypatch
 
 def test_run_plan_counts_and_seed_independent_pca():
     plan = run_plan("syn")
-    assert sorted((s.model, s.seed) for s in plan) == [("fc_ae", 0), ("fc_ae", 1), ("fc_ae", 2), ("pca", 0)]
-    assert len({s.config_hash for s in plan}) == 4
+    assert sorted((s.model, s.seed) for s in plan) == [("fc_ae", 0), ("fc_ae", 1), ("fc_ae", 2), ("patch_pca", 0), ("pca", 0)]
+    assert len({s.config_hash for s in plan}) == 5
+    # the main job's SYN table and Table 8.5 share their runs (same train config: one run, two tables)
+    assert {s.run_dir for s in plan} == {s.run_dir for s in run_plan("table_8_5")}
+    assert {s.prepared_sr is not None for s in plan if s.model == "patch_pca"} == {True}
     gallop = compose_config(["experiment=table_8_2", "model=pca"])
     assert gallop.model.latent_dim == gallop.dataset.latent_dim == 16  # hr from the dataset
     assert list(gallop.dataset.params.animals) == ["horse", "camel", "elephant"]

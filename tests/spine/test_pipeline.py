@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from meshae.run.config import compose_config
+from meshae.run.config import compose_config, config_hash, run_dir_of
 from meshae.run.steps import evaluate_step, prepare_step, table_step, train_step
 
 TINY = ["experiment=smoke", "train.device=cpu"]
@@ -36,7 +36,8 @@ def test_tiny_end_to_end_and_mlflow_contents(tmp_path):
         cfg = _cfg(tmp_path, f"model={model}")
         run_json = train_step(cfg)
         evaluate_step(cfg)
-        run_dir = tmp_path / f"train/smoke/syn_tiny/{model}/seed0"
+        run_dir = Path(run_dir_of(cfg))
+        assert run_dir == tmp_path / f"train/syn_tiny/{model}/seed0-{config_hash(cfg)}"
         assert run_json == run_dir / "run.json" and (run_dir / "model.pt").exists()
         assert not (run_dir / "resume").exists()  # resume checkpoints are removed once done
     summary = json.loads((tmp_path / "evaluate/smoke/syn_tiny/pca/seed0/summary.json").read_text())

@@ -50,8 +50,10 @@ def test_dry_run_of_the_default_target(tmp_path):
     assert result.returncode == 0, output
     jobs = planned_jobs(output)
     gallop = 0 if "skipping table gallop" in output else 1
-    # SYN and BEAMS: PCA once + FC-AE x 3 seeds each; GALLOP: PCA once (when its data are present)
-    assert jobs == {"prepare": 2 + gallop, "train": 8 + gallop, "evaluate": 8 + gallop, "table": 2 + gallop, "all": 1}
+    # SYN: PCA and patch PCA once + FC-AE x 3 seeds (patch PCA on SYN's native SR collection);
+    # BEAMS: PCA once + FC-AE x 3 seeds; GALLOP: PCA once (when its data are present)
+    assert jobs == {"prepare": 2 + gallop, "prepare_sr": 1, "train": 9 + gallop, "evaluate": 9 + gallop,
+                    "table": 2 + gallop, "all": 1}
     for table in ("syn", "beams"):
         assert f"{tmp_path}/tables/{table}.md" in output
 
@@ -78,7 +80,8 @@ def test_smoke_run_then_nothing_to_do_then_only_affected_jobs(tmp_path):
     assert planned_jobs(first.stdout + first.stderr) == {"prepare": 1, "train": 2, "evaluate": 2, "table": 1, "smoke": 1}
     table = (tmp_path / "tables/smoke.md").read_text()
     assert "| PCA" in table and "| FC-AE" in table
-    assert (tmp_path / "logs/train/smoke/syn_tiny/fc_ae/seed0.log").read_text().count("trained fc_ae on syn_tiny") == 1
+    (log,) = tmp_path.glob("logs/train/syn_tiny/fc_ae/seed0-*.log")
+    assert log.read_text().count("trained fc_ae on syn_tiny") == 1
     summary = json.loads((tmp_path / "evaluate/smoke/syn_tiny/pca/seed0/summary.json").read_text())
     assert summary["groups"]["syn_tiny"]["n_shapes"] == 9
 

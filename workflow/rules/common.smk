@@ -18,8 +18,35 @@ def run_plan(table):
     return tuple(plan(table, [*config["overrides"], f"paths.results={RESULTS}"]))
 
 
+@functools.lru_cache(maxsize=None)
+def run_index():
+    """{(dataset, model, run key): RunSpec} over every experiment: a training run is named by its
+    config hash, not by a table, so tables with the same run share it (the first table names it)."""
+    from meshae.run.config import ConfigError
+
+    index = {}
+    for table in EXPERIMENTS:
+        if table in config["external_tables"]:
+            continue
+        try:
+            specs = run_plan(table)
+        except ConfigError:  # config["overrides"] may fit some experiments only (a SYN parameter)
+            continue
+        for spec in specs:
+            index.setdefault((spec.dataset, spec.model, spec.run_key), spec)
+    return index
+
+
+def train_spec(wildcards):
+    """The RunSpec of a train job's wildcards (dataset, model, run = seed<k>-<hash>)."""
+    spec = run_index().get((wildcards.dataset, wildcards.model, wildcards.run))
+    if spec is None:
+        raise ValueError(f"train/{wildcards.dataset}/{wildcards.model}/{wildcards.run} is no run of any experiment")
+    return spec
+
+
 def run_spec(wildcards):
-    """The RunSpec of a train/evaluate job's wildcards."""
+    """The RunSpec of an evaluate job's wildcards."""
     for spec in run_plan(wildcards.table):
         if (spec.dataset, spec.model, str(spec.seed)) == (wildcards.dataset, wildcards.model, wildcards.seed):
             return spec
@@ -68,13 +95,22 @@ def external_tables():
     return [name for name, rule_file in config["external_tables"].items() if (rules_dir / rule_file).exists()]
 
 
-def run_inputs(wildcards):
-    """A train/evaluate job's data: the prepared collection, and the SR collection for SR models."""
-    spec = run_spec(wildcards)
+def _data_inputs(spec):
     inputs = {"prepared": f"{spec.prepared}/index.json"}
     if spec.prepared_sr is not None:
         inputs["prepared_sr"] = f"{spec.prepared_sr}/index.json"
     return inputs
+
+
+def train_inputs(wildcards):
+    """A train job's data: the prepared collection, and the SR collection for SR models."""
+    return _data_inputs(train_spec(wildcards))
+
+
+def evaluate_inputs(wildcards):
+    """An evaluate job's data and its training run (model bundle, run.json)."""
+    spec = run_spec(wildcards)
+    return {**_data_inputs(spec), "model": f"{spec.run_dir}/model.pt", "run": f"{spec.run_dir}/run.json"}
 
 
 def sr_inputs(wildcards):

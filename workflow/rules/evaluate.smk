@@ -3,9 +3,7 @@
 
 rule evaluate:
     input:
-        unpack(run_inputs),
-        model=f"{RESULTS}/train/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/model.pt",
-        run=f"{RESULTS}/train/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/run.json",
+        unpack(evaluate_inputs),
     output:
         summary=f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/summary.json",
         per_shape=f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/per_shape.csv",

@@ -6,6 +6,7 @@ Importing this package registers the built-in models with :func:`meshae.models.b
 from meshae.models.base import MODEL_REGISTRY, ConnectivityInfo, MeshAutoencoder, build_model, model_class, register_model
 from meshae.models.baselines.pca import PCAAutoencoder
 from meshae.models.fc_ae import FullyConnectedAutoencoder
+from meshae.models.patch_ae import PatchAutoencoder
 from meshae.models.patch_pca import PatchPCA
 
 __all__ = [
@@ -13,6 +14,7 @@ __all__ = [
     "ConnectivityInfo",
     "model_class",
     "PatchPCA",
+    "PatchAutoencoder",
     "MODEL_REGISTRY",
     "build_model",
     "register_model",

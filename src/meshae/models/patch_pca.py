@@ -23,20 +23,20 @@ import torch
 from meshae.models.base import ConnectivityInfo, MeshAutoencoder, register_model
 from meshae.patches import assemble_patches, centre_patches, extract_patches
 
-__all__ = ["PatchPCA"]
+__all__ = ["PatchModel", "PatchPCA"]
 
 
-@register_model("patch_pca")
-class PatchPCA(MeshAutoencoder):
-    """Joint closed-form patch autoencoder on SR meshes.
+class PatchModel(MeshAutoencoder):
+    """Base of the joint models on SR patches: the patch tables of every connectivity (its
+    context), patch extraction with centring (the model's input normalization, §8.4) and
+    reassembly. Subclasses map centred patches ``(B, nb, P, 3)`` to codes and back.
 
     Args:
-        latent_dim: ``hr_p``, principal components per patch.
+        latent_dim: ``hr_p``, code size per patch.
         level: SR refinement level of the patches (4 as the thesis's CoSMA; checked against
             every connectivity).
     """
 
-    closed_form = True
     per_connectivity = False
     input_kind = "semiregular"
 
@@ -45,18 +45,15 @@ class PatchPCA(MeshAutoencoder):
         self.level = int(level)
         side = 2**self.level
         self.patch_size = (side + 1) * (side + 2) // 2
-        dim = 3 * self.patch_size
-        if self.latent_dim > dim:
-            raise ValueError(f"latent_dim (hr_p) = {self.latent_dim} exceeds the {dim} coordinates of a level-{level} patch")
-        self.register_buffer("mean", torch.zeros(dim, dtype=torch.float64))
-        self.register_buffer("components", torch.zeros(self.latent_dim, dim, dtype=torch.float64))
-        self.register_buffer("singular_values", torch.zeros(self.latent_dim, dtype=torch.float64))
-        self.register_buffer("fitted", torch.zeros((), dtype=torch.bool))
+        if self.latent_dim > 3 * self.patch_size:
+            raise ValueError(f"latent_dim (hr_p) = {self.latent_dim} exceeds the {3 * self.patch_size} "
+                             f"coordinates of a level-{level} patch")
         self._tables: dict[str, torch.Tensor] = {}
 
     def build_context(self, info: ConnectivityInfo) -> None:
         if info.level != self.level:
-            raise ValueError(f"PatchPCA(level={self.level}): connectivity {info.key!r} is an SR mesh of level {info.level}")
+            raise ValueError(f"{type(self).__name__}(level={self.level}): connectivity {info.key!r} is an SR mesh "
+                             f"of level {info.level}")
         self._tables[info.key] = torch.as_tensor(info.patch_vertices, dtype=torch.long)
 
     def _table(self, key: str, device: torch.device) -> torch.Tensor:
@@ -73,6 +70,21 @@ class PatchPCA(MeshAutoencoder):
     def denormalize(self, output, state, key=None):
         table = self._table(key, output.device)
         return assemble_patches(output + state, table, self.connectivities[key].n_vertices)
+
+
+@register_model("patch_pca")
+class PatchPCA(PatchModel):
+    """Joint closed-form patch autoencoder on SR meshes (arguments of :class:`PatchModel`)."""
+
+    closed_form = True
+
+    def __init__(self, latent_dim: int, level: int = 4):
+        super().__init__(latent_dim, level)
+        dim = 3 * self.patch_size
+        self.register_buffer("mean", torch.zeros(dim, dtype=torch.float64))
+        self.register_buffer("components", torch.zeros(self.latent_dim, dim, dtype=torch.float64))
+        self.register_buffer("singular_values", torch.zeros(self.latent_dim, dtype=torch.float64))
+        self.register_buffer("fitted", torch.zeros((), dtype=torch.bool))
 
     def fit(self, train: Mapping[str, torch.Tensor]) -> None:
         """Mean and leading ``hr_p`` right singular vectors of all centred training patches."""

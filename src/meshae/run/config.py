@@ -36,6 +36,8 @@ __all__ = [
     "dataset_available",
     "RunSpec",
     "model_input_kind",
+    "run_key",
+    "run_dir_of",
     "run_plan",
 ]
 
@@ -230,8 +232,28 @@ class RunSpec:
     real_data: bool
 
     @property
+    def run_key(self) -> str:
+        """The last part of ``run_dir`` (``seed<k>-<hash>``), a Snakemake wildcard."""
+        return Path(self.run_dir).name
+
+    @property
     def overrides(self) -> list[str]:
         return [f"experiment={self.table}", f"dataset={self.dataset}", f"model={self.model}", f"train.seed={self.seed}"]
+
+
+def run_key(cfg: DictConfig) -> str:
+    """``seed<k>-<train hash>``: names a training run by what determines its result."""
+    return f"seed{int(cfg.train.seed)}-{config_hash(cfg)}"
+
+
+def run_dir_of(cfg: DictConfig) -> str:
+    """Where the run of ``cfg`` lives: ``paths.run_dir`` when set, else the content-addressed
+    ``<results>/train/<dataset>/<model>/<run_key>`` — independent of the table, so every table
+    whose runs have the same configuration (the main job's SYN table and Table 8.5, the PCA of
+    Tables 8.2 and 8.6) shares one training run."""
+    if cfg.paths.run_dir:
+        return str(cfg.paths.run_dir)
+    return f"{cfg.paths.results}/train/{cfg.dataset.name}/{cfg.model.name}/{run_key(cfg)}"
 
 
 def model_input_kind(cfg: DictConfig) -> str:
@@ -278,7 +300,7 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
                     table=experiment, dataset=dataset, model=model, seed=int(seed), config_hash=config_hash(cfg),
                     evaluate_hash=config_hash(cfg, "evaluate"), prepare_hash=config_hash(cfg, "prepare"),
                     prepared=cfg.paths.prepared, prepared_sr=cfg.paths.prepared_sr if needs_sr else None,
-                    run_dir=cfg.paths.run_dir, eval_dir=cfg.paths.eval_dir,
+                    run_dir=run_dir_of(cfg), eval_dir=cfg.paths.eval_dir,
                     real_data=bool(cfg.dataset.real_data),
                 ))
     return specs

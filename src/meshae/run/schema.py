@@ -87,7 +87,15 @@ class PatchPCAConfig(ModelConfig):
     level: int = 4  # SR refinement level of the patches
 
 
+@dataclass
+class PatchFCAEConfig(ModelConfig):
+    level: int = 4  # SR refinement level of the patches
+    hidden: List[int] = field(default_factory=lambda: [64])
+    activation: str = "elu"
+
+
 MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig, "patch_pca_schema": PatchPCAConfig,
+                 "patch_fc_ae_schema": PatchFCAEConfig,
                  "generic_schema": GenericModelConfig}
 
 
@@ -133,7 +141,9 @@ class PathsConfig:
     prepared: str = "${paths.results}/prepare/${dataset.name}"
     prepared_sr: str = "${paths.results}/prepare_sr/${dataset.name}"
     remeshed: str = "${paths.results}/remesh"  # <remeshed>/<loader>/<sequence>.npz (Table 7.1's remesh jobs)
-    run_dir: str = "${paths.results}/train/${table.name}/${dataset.name}/${model.name}/seed${train.seed}"
+    # None: content-addressed, <results>/train/<dataset>/<model>/seed<k>-<train config hash>
+    # (meshae.run.config.run_dir_of), so that two tables with the same run share it
+    run_dir: Optional[str] = None
     eval_dir: str = "${paths.results}/evaluate/${table.name}/${dataset.name}/${model.name}/seed${train.seed}"
     tables: str = "${paths.results}/tables"
 

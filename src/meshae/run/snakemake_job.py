@@ -19,12 +19,17 @@ __all__ = ["job_logging", "job_overrides", "run_job"]
 STAGES = ("prepare", "prepare_sr", "train", "evaluate", "table")
 
 
-def job_overrides(stage: str, wildcards: Any, threads: int, workflow_config: dict) -> list[str]:
-    """Hydra overrides of one job (the wildcards name experiment, dataset, model, seed)."""
+def job_overrides(stage: str, wildcards: Any, threads: int, workflow_config: dict, params: Any = None) -> list[str]:
+    """Hydra overrides of one job: the wildcards name experiment, dataset, model, seed; a train
+    job's wildcards name the run by its hash, and its params the table and seed that plan it."""
     if stage not in STAGES:
         raise ValueError(f"stage must be one of {STAGES}, got {stage!r}")
     overrides = [f"paths.results={workflow_config['results'].rstrip('/')}"]
     names = dict(wildcards.items()) if hasattr(wildcards, "items") else dict(wildcards)
+    extra = dict(params.items()) if hasattr(params, "items") else dict(params or {})
+    for key in ("table", "seed"):
+        if key in extra and key not in names:
+            names[key] = extra[key]
     if "table" in names:
         overrides.append(f"experiment={names['table']}")
     if "dataset" in names:
@@ -36,6 +41,14 @@ def job_overrides(stage: str, wildcards: Any, threads: int, workflow_config: dic
     if stage in ("train", "evaluate"):
         overrides += [f"train.threads={threads}", "train.progress=false"]
     return overrides + list(workflow_config.get("overrides", []))
+
+
+def _check_run_key(cfg: Any, wildcards: Any) -> None:
+    from meshae.run.config import run_key
+
+    if run_key(cfg) != wildcards.run:
+        sys.exit(f"train: the job composed run {run_key(cfg)}, but its output names {wildcards.run} "
+                 "(the config changed while the workflow ran?)")
 
 
 @contextlib.contextmanager
@@ -58,9 +71,11 @@ def run_job(smk: Any, stage: str) -> None:
 
     log_path = smk.log[0] if len(smk.log) else None
     with job_logging(log_path):
-        overrides = job_overrides(stage, smk.wildcards, smk.threads, smk.config)
+        overrides = job_overrides(stage, smk.wildcards, smk.threads, smk.config, smk.params)
         logging.getLogger("meshae").info("%s: overrides %s", stage, overrides)
         cfg = compose_config(overrides)
+        if stage == "train":
+            _check_run_key(cfg, smk.wildcards)
         try:
             if stage == "table":
                 steps.table_step(cfg, summaries=list(smk.input))

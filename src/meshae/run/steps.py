@@ -6,9 +6,9 @@ the console scripts (:mod:`meshae.cli`) are thin wrappers around them::
 
     <results>/prepare/<dataset>/index.json, <seq>.npz, <seq>.json      (prepare)
     <results>/prepare_sr/<dataset>/index.json, <seq>.npz/.json/.sr.npz (prepare_sr: SR collection)
-    <results>/train/<table>/<dataset>/<model>/seed<k>/model.pt         (train: model bundle)
-                                                  .../config.yaml      (resolved config)
-                                                  .../run.json         (MLflow run id, hash, timing)
+    <results>/train/<dataset>/<model>/seed<k>-<hash>/model.pt          (train: model bundle; one run
+                                                  .../config.yaml      shared by every table with the
+                                                  .../run.json         same train config hash)
                                                   .../resume/          (checkpoints while running)
     <results>/evaluate/<table>/<dataset>/<model>/seed<k>/per_shape.csv (RecErr per test shape)
                                                      .../summary.json  (mean/std/median per column)
@@ -28,7 +28,7 @@ from typing import Any, Mapping, Sequence
 
 from omegaconf import DictConfig, OmegaConf
 
-from meshae.run.config import ConfigError, check_config, config_hash, flatten, to_plain
+from meshae.run.config import ConfigError, check_config, config_hash, flatten, run_dir_of, to_plain
 from meshae.run.tracking import Tracker, default_tracking_uri
 from meshae.utils.atomic import atomic_write_text
 
@@ -156,7 +156,8 @@ def _remeshing_path(cfg: DictConfig, name: str) -> Path:
 def train_step(cfg: DictConfig) -> Path:
     """Fit ``cfg.model`` on the training split of the prepared dataset; log the run to MLflow.
 
-    Writes ``model.pt``, ``config.yaml`` and ``run.json`` into ``paths.run_dir``. An interrupted
+    Writes ``model.pt``, ``config.yaml`` and ``run.json`` into the run directory
+    (:func:`meshae.run.config.run_dir_of`). An interrupted
     run with the same config resumes from ``run_dir/resume`` (and continues its MLflow run).
     """
     check_config(cfg)  # before the slow imports: a bad config fails at once
@@ -165,7 +166,7 @@ def train_step(cfg: DictConfig) -> Path:
     from meshae.training import TrainSettings, TrainingDivergedError
     from meshae.training.bundle import save_model_bundle
 
-    run_dir = Path(cfg.paths.run_dir)
+    run_dir = Path(run_dir_of(cfg))
     resume_dir = run_dir / "resume"
     fingerprint = config_hash(cfg)
     resolved = to_plain(cfg)
@@ -239,7 +240,7 @@ def evaluate_step(cfg: DictConfig) -> Path:
 
     if cfg.train.threads > 0:
         torch.set_num_threads(cfg.train.threads)
-    run_dir, eval_dir = Path(cfg.paths.run_dir), Path(cfg.paths.eval_dir)
+    run_dir, eval_dir = Path(run_dir_of(cfg)), Path(cfg.paths.eval_dir)
     run_info = json.loads((run_dir / "run.json").read_text()) if (run_dir / "run.json").exists() else {}
     fingerprint = config_hash(cfg, "train")
     if run_info.get("config_hash") not in (None, fingerprint):

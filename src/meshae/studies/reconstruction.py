@@ -263,6 +263,8 @@ def per_shape_errors(
         indices = member.sequence.indices(split)
         if indices.size == 0:
             continue
+        if models.joint is None and member.test_only and member.name not in models.per_sequence:
+            continue  # a per-connectivity model cannot reconstruct a connectivity it never saw
         model = models.model_for(member.name)
         truth = member.sequence.vertices[indices].astype(np.float64)
         errors = reconstruction_error(truth, reconstruct_irregular(model, member, split, batch_size, device))

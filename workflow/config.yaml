@@ -9,7 +9,7 @@ results: results
 main_tables: [syn, beams, gallop]
 
 # `snakemake -c2 thesis`: every thesis table (each is also a target of its own name).
-thesis_tables: [table_8_2, table_8_3, table_8_4, table_8_5]
+thesis_tables: [table_8_2, table_8_3, table_8_4, table_8_5, table_8_6, table_8_7]
 
 # Hydra overrides applied to every run, e.g. ["train.device=cuda", "train.epochs=5"].
 # They enter the runs' config hashes: changed values re-run exactly the affected stages.

@@ -196,3 +196,34 @@ def test_fc_ae_learns_more_than_the_mean_training_shape():
     mean_shape = syn.frames("train").astype(np.float64).mean(axis=0)
     baseline = float(((syn.frames("test") - mean_shape) ** 2).sum(axis=(1, 2)).mean())
     assert learned < 0.5 * baseline, (learned, baseline)
+
+
+def test_train_here_test_there_through_the_console_scripts(results):
+    """A patch model trained on BEAMS components reconstructs SYN (a dataset it never saw):
+    `evaluate.dataset` names the test dataset; its columns say where the model came from."""
+    for step in ("meshae-prepare", "meshae-prepare-sr"):
+        done = _run(step, "dataset=syn_tiny", f"paths.results={results}")
+        assert done.returncode == 0, done.stderr[-2000:]
+    common = ["model=patch_pca", "train.device=cpu", *DATASET, f"paths.results={results}", "tracking.enabled=false"]
+    assert _run("meshae-train", *common).returncode == 0
+    evaluated = _run("meshae-evaluate", *common, "evaluate.dataset=syn_tiny")
+    assert evaluated.returncode == 0, evaluated.stderr[-3000:]
+    out = results / "evaluate/adhoc/beams/patch_pca/seed0/on_syn_tiny"
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["dataset"] == "beams" and summary["test_dataset"] == "syn_tiny"
+    assert list(summary["groups"]) == ["syn_tiny_from_beams"] and summary["groups"]["syn_tiny_from_beams"]["n_shapes"] == 9
+    per_shape = pd.read_csv(out / "per_shape.csv")
+    assert set(per_shape["sequence"]) == {"syn"} and (per_shape["rec_err"] > 0).all()
+
+
+def test_run_plan_of_an_out_of_distribution_table_names_both_sides():
+    from meshae.run.config import run_plan
+
+    plan = run_plan("table_8_7")
+    cross = {(s.dataset, s.test_dataset): s for s in plan if s.test_dataset}
+    assert set(cross) == {("gallop", "beams"), ("beams", "gallop")}
+    own = {s.dataset: s for s in plan if not s.test_dataset}
+    for (train, test), spec in cross.items():
+        assert spec.run_dir == own[train].run_dir  # one training run, two evaluations
+        assert spec.eval_dir.endswith(f"/on_{test}") and spec.prepared_sr.endswith(f"prepare_sr/{test}")
+        assert spec.evaluate_hash != own[train].evaluate_hash

@@ -46,9 +46,11 @@ def train_spec(wildcards):
 
 
 def run_spec(wildcards):
-    """The RunSpec of an evaluate job's wildcards."""
+    """The RunSpec of an evaluate job's wildcards (an evaluate_on job's name the test dataset too)."""
+    test = wildcards.get("test") if hasattr(wildcards, "get") else None
     for spec in run_plan(wildcards.table):
-        if (spec.dataset, spec.model, str(spec.seed)) == (wildcards.dataset, wildcards.model, wildcards.seed):
+        if (spec.dataset, spec.model, str(spec.seed), spec.test_dataset) == (wildcards.dataset, wildcards.model,
+                                                                             wildcards.seed, test):
             return spec
     raise ValueError(f"{wildcards.dataset}/{wildcards.model}/seed{wildcards.seed} is not a run of table {wildcards.table}")
 
@@ -81,7 +83,8 @@ def available_tables(tables):
     """The tables whose datasets are all available; say which are skipped and why."""
     keep = []
     for table in tables:
-        missing = sorted({spec.dataset for spec in run_plan(table) if not data_available(spec.dataset)})
+        used = {spec.dataset for spec in run_plan(table)} | {spec.test_dataset for spec in run_plan(table) if spec.test_dataset}
+        missing = sorted(dataset for dataset in used if not data_available(dataset))
         if missing:
             print(f"meshae: skipping table {table}: no data for {', '.join(missing)}", file=sys.stderr)
         else:

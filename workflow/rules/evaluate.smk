@@ -19,3 +19,26 @@ rule evaluate:
         "../../environment.yml"
     script:
         "../scripts/evaluate.py"
+
+
+# The same for a run evaluated on another dataset (train here, test there; table.test_on).
+rule evaluate_on:
+    input:
+        unpack(evaluate_inputs),
+    output:
+        summary=f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/on_{{test}}/summary.json",
+        per_shape=f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/on_{{test}}/per_shape.csv",
+    wildcard_constraints:
+        test="[A-Za-z0-9_]+",
+    params:
+        config_hash=lambda wildcards: run_spec(wildcards).evaluate_hash,
+    log:
+        f"{RESULTS}/logs/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}-on_{{test}}.log",
+    threads: config["threads"]["evaluate"]
+    resources:
+        mem_mb=8000,
+        runtime=60,
+    conda:
+        "../../environment.yml"
+    script:
+        "../scripts/evaluate.py"

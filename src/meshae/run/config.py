@@ -38,6 +38,7 @@ __all__ = [
     "model_input_kind",
     "run_key",
     "run_dir_of",
+    "eval_dir_of",
     "run_plan",
 ]
 
@@ -170,6 +171,8 @@ def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
             for section, keys in _EVALUATION_ONLY.items():
                 for key in keys:
                     plain[section].pop(key, None)
+        else:
+            plain["evaluate"] = to_plain(cfg, ["evaluate"])["evaluate"]
     text = json.dumps(plain, sort_keys=True, default=str)
     return hashlib.sha256(text.encode()).hexdigest()[:length]
 
@@ -230,6 +233,7 @@ class RunSpec:
     run_dir: str
     eval_dir: str
     real_data: bool
+    test_dataset: str | None = None  # evaluated on another dataset (train here, test there)
 
     @property
     def run_key(self) -> str:
@@ -238,7 +242,8 @@ class RunSpec:
 
     @property
     def overrides(self) -> list[str]:
-        return [f"experiment={self.table}", f"dataset={self.dataset}", f"model={self.model}", f"train.seed={self.seed}"]
+        extra = [f"evaluate.dataset={self.test_dataset}"] if self.test_dataset else []
+        return [f"experiment={self.table}", f"dataset={self.dataset}", f"model={self.model}", f"train.seed={self.seed}", *extra]
 
 
 def run_key(cfg: DictConfig) -> str:
@@ -256,11 +261,33 @@ def run_dir_of(cfg: DictConfig) -> str:
     return f"{cfg.paths.results}/train/{cfg.dataset.name}/{cfg.model.name}/{run_key(cfg)}"
 
 
+def eval_dir_of(cfg: DictConfig) -> str:
+    """``paths.eval_dir``, or ``<eval_dir>/on_<dataset>`` for an evaluation on another dataset."""
+    test = cfg.evaluate.dataset
+    return str(cfg.paths.eval_dir) if not test or test == cfg.dataset.name else f"{cfg.paths.eval_dir}/on_{test}"
+
+
 def model_input_kind(cfg: DictConfig) -> str:
     """``"irregular"`` or ``"semiregular"``: what the model of ``cfg.model.arch`` takes as input."""
     from meshae.models.base import model_class
 
     return model_class(cfg.model.arch).input_kind
+
+
+def _cross_spec(own: RunSpec, cfg: DictConfig, test: str, needs_sr: bool, overrides: Sequence[str]) -> RunSpec:
+    """The evaluation of run ``own`` on dataset ``test`` (train here, test there, §8.2.2)."""
+    test_cfg = compose_config([f"dataset={test}", *overrides])
+    if needs_sr and test_cfg.dataset.semiregular is None:
+        raise ConfigError(f"table.test_on: dataset {test!r} has no SR collection for the SR model {own.model!r}")
+    cfg.evaluate.dataset = test
+    try:
+        return dataclasses.replace(
+            own, test_dataset=test, evaluate_hash=config_hash(cfg, "evaluate"), prepare_hash=config_hash(test_cfg, "prepare"),
+            prepared=test_cfg.paths.prepared, prepared_sr=test_cfg.paths.prepared_sr if needs_sr else None,
+            eval_dir=eval_dir_of(cfg), real_data=own.real_data or bool(test_cfg.dataset.real_data),
+        )
+    finally:
+        cfg.evaluate.dataset = None
 
 
 def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
@@ -296,11 +323,13 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
             seeds = list(base.table.seeds)[:1] if cfg.model.seed_independent else list(base.table.seeds)
             for seed in seeds:
                 cfg.train.seed = int(seed)
-                specs.append(RunSpec(
+                own = RunSpec(
                     table=experiment, dataset=dataset, model=model, seed=int(seed), config_hash=config_hash(cfg),
                     evaluate_hash=config_hash(cfg, "evaluate"), prepare_hash=config_hash(cfg, "prepare"),
                     prepared=cfg.paths.prepared, prepared_sr=cfg.paths.prepared_sr if needs_sr else None,
-                    run_dir=run_dir_of(cfg), eval_dir=cfg.paths.eval_dir,
+                    run_dir=run_dir_of(cfg), eval_dir=eval_dir_of(cfg),
                     real_data=bool(cfg.dataset.real_data),
-                ))
+                )
+                specs.append(own)
+                specs += [_cross_spec(own, cfg, test, needs_sr, overrides) for test in base.table.test_on.get(dataset, [])]
     return specs

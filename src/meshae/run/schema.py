@@ -133,6 +133,14 @@ class TableConfig:
     scale: float = 1.0  # errors are printed times this (the thesis prints SYN x100)
     include_thesis_models: bool = True
     notes: List[str] = field(default_factory=list)
+    # train here, test there (Table 8.7): {training dataset: [datasets its runs are also evaluated on]};
+    # their columns are named <column>_from_<training dataset>
+    test_on: Dict[str, List[str]] = field(default_factory=dict)
+
+
+@dataclass
+class EvaluateConfig:
+    dataset: Optional[str] = None  # evaluate the run on this dataset (conf/dataset/<name>) instead of its own
 
 
 @dataclass
@@ -155,6 +163,7 @@ class Config:
     train: TrainConfig = field(default_factory=TrainConfig)
     tracking: TrackingConfig = field(default_factory=TrackingConfig)
     table: TableConfig = field(default_factory=TableConfig)
+    evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)
     # Free-form groups of other stages (conf/remesh/ of the remeshing study): typed by their owners.
     remesh: Optional[Dict[str, Any]] = None

@@ -38,6 +38,8 @@ def job_overrides(stage: str, wildcards: Any, threads: int, workflow_config: dic
         overrides.append(f"model={names['model']}")
     if "seed" in names:
         overrides.append(f"train.seed={names['seed']}")
+    if "test" in names:
+        overrides.append(f"evaluate.dataset={names['test']}")
     if stage in ("train", "evaluate"):
         overrides += [f"train.threads={threads}", "train.progress=false"]
     return overrides + list(workflow_config.get("overrides", []))

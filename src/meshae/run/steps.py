@@ -28,7 +28,7 @@ from typing import Any, Mapping, Sequence
 
 from omegaconf import DictConfig, OmegaConf
 
-from meshae.run.config import ConfigError, check_config, config_hash, flatten, run_dir_of, to_plain
+from meshae.run.config import ConfigError, check_config, config_hash, eval_dir_of, flatten, run_dir_of, to_plain
 from meshae.run.tracking import Tracker, default_tracking_uri
 from meshae.utils.atomic import atomic_write_text
 
@@ -228,7 +228,9 @@ def evaluate_step(cfg: DictConfig) -> Path:
     """Reconstruct the test split, RecErr (eq. (8.1)) per shape and its summary (§8.2).
 
     Writes ``per_shape.csv`` and ``summary.json`` into ``paths.eval_dir`` and logs the summary
-    metrics and both files to the training run in MLflow.
+    metrics and both files to the training run in MLflow. With ``evaluate.dataset`` set (train
+    here, test there, Table 8.7) the run is evaluated on that dataset's test split instead, in
+    ``<eval_dir>/on_<dataset>``, its columns named ``<column>_from_<training dataset>``.
     """
     check_config(cfg)  # before the slow imports: a bad config fails at once
     import numpy as np
@@ -240,7 +242,7 @@ def evaluate_step(cfg: DictConfig) -> Path:
 
     if cfg.train.threads > 0:
         torch.set_num_threads(cfg.train.threads)
-    run_dir, eval_dir = Path(run_dir_of(cfg)), Path(cfg.paths.eval_dir)
+    run_dir, eval_dir = Path(run_dir_of(cfg)), Path(eval_dir_of(cfg))
     run_info = json.loads((run_dir / "run.json").read_text()) if (run_dir / "run.json").exists() else {}
     fingerprint = config_hash(cfg, "train")
     if run_info.get("config_hash") not in (None, fingerprint):
@@ -248,20 +250,22 @@ def evaluate_step(cfg: DictConfig) -> Path:
     device = resolve_device(cfg.train.device)
     models = load_model_bundle(run_dir / "model.pt", device=device)
     kind = next(iter(models.units().values())).input_kind
-    members = load_members(cfg, kind)
-    shape_key = list(cfg.dataset.shape_key) if cfg.dataset.shape_key else None
+    test_cfg, suffix = _test_config(cfg)
+    members = load_members(test_cfg, kind)
+    dataset = test_cfg.dataset
+    shape_key = list(dataset.shape_key) if dataset.shape_key else None
     per_shape = per_shape_errors(models, members, shape_key=shape_key, device=str(device),
                                  batch_size=cfg.model.eval_batch_size)
-    if cfg.dataset.report_by == "sequence":
-        columns = dict(cfg.dataset.report_columns)
-        per_shape["column"] = [columns.get(name, name) for name in per_shape["sequence"]]
+    if dataset.report_by == "sequence":
+        columns = dict(dataset.report_columns)
+        per_shape["column"] = [columns.get(name, name) + suffix for name in per_shape["sequence"]]
         groups = summarize(per_shape, by="column")
     else:
-        per_shape["column"] = cfg.dataset.name
-        groups = summarize(per_shape, dataset=cfg.dataset.name)
+        per_shape["column"] = dataset.name + suffix
+        groups = summarize(per_shape, dataset=dataset.name + suffix)
     csv_path = eval_dir / "per_shape.csv"
     atomic_write_text(csv_path, per_shape.to_csv(index=False))
-    summary = {"table": cfg.table.name, "dataset": cfg.dataset.name, "model": cfg.model.name,
+    summary = {"table": cfg.table.name, "dataset": cfg.dataset.name, "test_dataset": dataset.name, "model": cfg.model.name,
                "seed": int(cfg.train.seed), "config_hash": fingerprint, "evaluate_hash": config_hash(cfg, "evaluate"),
                "groups": groups, "code_version": code_version(),
                "run_id": run_info.get("run_id"), "overall_mean": float(np.mean(per_shape["rec_err"]))}
@@ -283,6 +287,17 @@ def evaluate_step(cfg: DictConfig) -> Path:
     log.info("evaluated %s on %s (seed %d): %s", cfg.model.name, cfg.dataset.name, cfg.train.seed,
              {k: round(v["mean"], 6) for k, v in groups.items()})
     return out
+
+
+def _test_config(cfg: DictConfig) -> tuple[DictConfig, str]:
+    """The config whose dataset is evaluated, and the column suffix (``_from_<train dataset>``)."""
+    from meshae.run.config import compose_config
+
+    test = cfg.evaluate.dataset
+    if not test or test == cfg.dataset.name:
+        return cfg, ""
+    test_cfg = compose_config([f"dataset={test}", f"paths.results={cfg.paths.results}", f"model={cfg.model.name}"])
+    return test_cfg, f"_from_{cfg.dataset.name}"
 
 
 def summary_paths(cfg: DictConfig, overrides: Sequence[str] = ()) -> list[Path]:

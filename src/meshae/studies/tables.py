@@ -29,6 +29,7 @@ MODEL_LABELS = {
     "subdivnet": "SubdivNet", "meshconv": "MeshConv", "spatial_cosma": "Spatial CoSMA",
     "spectral_cosma": "Spectral CoSMA", "spatial_cosma_rl3": "Spatial CoSMA rl=3",
     "spectral_cosma_rl3": "Spectral CoSMA rl=3", "cclb_ae": "CCLB-AE",
+    "patch_pca": "Patch PCA (joint)", "patch_fc_ae": "Patch FC-AE (joint)",
 }
 
 

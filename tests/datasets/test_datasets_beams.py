@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 
@@ -13,9 +11,7 @@ from meshae.geometry.topology import boundary_loops, nonmanifold_edges
 
 @pytest.fixture(scope="module")
 def beams():
-    start = time.process_time()
-    sequences = make_beams()
-    return sequences, time.process_time() - start
+    return make_beams()  # its generation time: benchmarks/bench_datasets.py
 
 
 def _end_ring(component):
@@ -23,9 +19,8 @@ def _end_ring(component):
     return np.arange(component.n_along * p, (component.n_along + 1) * p), np.arange(p)
 
 
-def test_default_size_and_speed(beams):
-    sequences, seconds = beams
-    assert seconds < 5.0
+def test_default_size(beams):
+    sequences = beams
     assert [s.name for s in sequences] == [c.name for c in COMPONENTS]
     counts = [s.n_vertices for s in sequences]
     assert all(500 <= n <= 3000 for n in counts) and len(set(counts)) == len(counts)
@@ -35,7 +30,7 @@ def test_default_size_and_speed(beams):
 
 
 def test_open_boundaries_and_manifold(beams):
-    for s, component in zip(beams[0], COMPONENTS):
+    for s, component in zip(beams, COMPONENTS):
         loops = boundary_loops(s.faces)
         assert len(nonmanifold_edges(s.faces)) == 0
         # closed tubes: the two open ends; open profiles: one loop around the whole sheet
@@ -43,7 +38,7 @@ def test_open_boundaries_and_manifold(beams):
 
 
 def test_first_timestep_is_the_rest_shape_and_fixed_end_never_moves(beams):
-    for s, component in zip(beams[0], COMPONENTS):
+    for s, component in zip(beams, COMPONENTS):
         timestep = np.array(s.attributes["timestep"])
         rest = s.vertices[0]
         np.testing.assert_allclose(s.vertices[timestep == 0], np.broadcast_to(rest, (32,) + rest.shape), atol=1e-6)
@@ -52,7 +47,7 @@ def test_first_timestep_is_the_rest_shape_and_fixed_end_never_moves(beams):
 
 
 def test_deformation_grows_smoothly_with_time(beams):
-    for s in beams[0]:
+    for s in beams:
         frames = s.vertices.reshape(32, 30, s.n_vertices, 3).astype(np.float64)
         displacement = np.linalg.norm(frames - frames[:, :1], axis=-1).mean(-1)  # (sims, T)
         assert np.all(np.diff(displacement, axis=1) > 0)
@@ -62,7 +57,7 @@ def test_deformation_grows_smoothly_with_time(beams):
 
 
 def test_crush_displacement_of_the_impacted_end(beams):
-    for s, component in zip(beams[0], COMPONENTS):
+    for s, component in zip(beams, COMPONENTS):
         ring, _ = _end_ring(component)
         pattern = np.array(s.attributes["pattern"])
         crush = np.array(s.attributes["crush"])
@@ -76,7 +71,7 @@ def test_crush_displacement_of_the_impacted_end(beams):
 
 
 def test_two_patterns_separate_by_lateral_end_displacement(beams):
-    for s, component in zip(beams[0], COMPONENTS):
+    for s, component in zip(beams, COMPONENTS):
         ring, _ = _end_ring(component)
         pattern = np.array(s.attributes["pattern"])
         last = np.array(s.attributes["timestep"]) == 29
@@ -93,7 +88,7 @@ def test_two_patterns_separate_by_lateral_end_displacement(beams):
 
 
 def test_truck_like_split(beams):
-    s = beams[0][0]
+    s = beams[0]
     sim, t = np.array(s.attributes["simulation"]), np.array(s.attributes["timestep"])
     test = np.array(s.split) == "test"
     test_sims = s.info["test_simulations"]
@@ -102,7 +97,7 @@ def test_truck_like_split(beams):
     assert np.all(test[np.isin(sim, test_sims)])
     assert np.all(test[t >= 21]) and not np.any(test[(t < 21) & ~np.isin(sim, test_sims)])
     assert test.sum() == 32 * 9 + 2 * 21
-    assert all(seq.split == s.split for seq in beams[0])
+    assert all(seq.split == s.split for seq in beams)
 
 
 def test_deterministic_by_seed():

@@ -41,6 +41,27 @@ def test_face_areas_of_unit_right_triangles():
     assert np.allclose(face_areas(np.stack([vertices, 2 * vertices]), faces), [[0.5, 1.0], [2.0, 4.0]])
 
 
+def test_one_area_helper_for_numpy_and_torch():
+    """``triangle_cross`` / ``triangle_areas`` (mesh.py) serve numpy and differentiable torch callers alike."""
+    import torch
+
+    from meshae.geometry.mesh import triangle_areas, triangle_cross, vertex_areas
+
+    sphere = unit_sphere(2)
+    corners = sphere.vertices[sphere.faces]
+    expected_cross = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    np.testing.assert_array_equal(triangle_cross(corners), expected_cross)
+    areas = face_areas(sphere.vertices, sphere.faces)
+    np.testing.assert_array_equal(triangle_areas(corners), areas)
+    torch_vertices = torch.tensor(sphere.vertices, requires_grad=True)
+    torch_areas = triangle_areas(torch_vertices[torch.as_tensor(sphere.faces)])
+    np.testing.assert_allclose(torch_areas.detach().numpy(), areas, rtol=1e-12)
+    torch_areas.sum().backward()
+    assert torch.isfinite(torch_vertices.grad).all() and torch_vertices.grad.abs().sum() > 0
+    frames = np.stack([sphere.vertices, 3 * sphere.vertices])
+    np.testing.assert_allclose(vertex_areas(frames, sphere.faces).sum(axis=-1), [areas.sum(), 9 * areas.sum()])
+
+
 def test_soup_is_reported_and_merged_back_to_a_closed_cube():
     soup = cube_soup()
     report = check_mesh(soup)

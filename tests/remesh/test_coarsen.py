@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
 import trimesh
@@ -144,18 +142,15 @@ def test_two_components_are_neither_merged_nor_lost():
     _assert_manifold(result.faces, len(result.vertices))
 
 
-def test_target_below_topology_fails_fast():
+def test_target_below_topology_fails_with_a_clear_error():
+    """How fast these errors come is measured by ``benchmarks/bench_coarsen.py`` (not asserted here)."""
     sphere = trimesh.creation.icosphere(subdivisions=2)
-    start = time.perf_counter()
     with pytest.raises(ValueError, match="below what the topology allows"):
         coarsen(sphere.vertices, sphere.faces, 3)
-    assert time.perf_counter() - start < 1.0
     # a torus cannot shrink below 14 faces under the link condition: no hang, a clear error
     torus = trimesh.creation.torus(1.0, 0.3, major_sections=16, minor_sections=8)
-    start = time.perf_counter()
     with pytest.raises(ValueError, match=r"stopped at \d+ faces, target 6: no admissible"):
         coarsen(torus.vertices, torus.faces, 6)
-    assert time.perf_counter() - start < 5.0
 
 
 def test_duplicate_vertices_and_degenerate_faces_are_cleaned():
@@ -216,11 +211,8 @@ def test_unused_vertices_map_to_minus_one():
 def test_horse_to_115_faces(shared_data):
     data = np.load(shared_data / "gallop" / "irregular" / "horse_gallop.npz")
     vertices, faces = data["vertices"][0].astype(np.float64), data["faces"]
-    start = time.process_time()
-    result = coarsen(vertices, faces, 115)
-    elapsed = time.process_time() - start
+    result = coarsen(vertices, faces, 115)  # its run time: benchmarks/bench_coarsen.py
     assert len(result.faces) == 115
-    assert elapsed < 20.0
     _assert_manifold(result.faces, len(result.vertices))
     assert len(np.unique(_components(result.faces, len(result.vertices)))) == 1
     assert result.vertex_map.shape == (len(vertices),) and result.vertex_map.min() >= 0

@@ -19,7 +19,7 @@ from scipy.sparse.csgraph import connected_components as _sparse_components
 from scipy.spatial import cKDTree
 
 from meshae.geometry import topology
-from meshae.geometry.mesh import Mesh
+from meshae.geometry.mesh import Mesh, face_areas  # face_areas: re-exported
 
 __all__ = [
     "MeshReport",
@@ -34,14 +34,6 @@ __all__ = [
 
 DEFAULT_AREA_TOL = 1e-10
 DEFAULT_DISTANCE_TOL = 1e-10
-
-
-def face_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """``(m,)`` triangle areas (``(T, m)`` for ``(T, n, 3)`` vertices)."""
-    vertices = np.asarray(vertices, dtype=np.float64)
-    corners = vertices[..., faces, :]  # (..., m, 3, 3)
-    cross = np.cross(corners[..., 1, :] - corners[..., 0, :], corners[..., 2, :] - corners[..., 0, :])
-    return 0.5 * np.linalg.norm(cross, axis=-1)
 
 
 def degenerate_faces(

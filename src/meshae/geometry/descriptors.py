@@ -8,18 +8,23 @@
   log lambda_max - 2 sigma]`` with ``sigma = variance * (log lambda_max - log lambda_min) / n_e``.
 
 With ``scaled=True`` each column is divided by ``sum_i exp(-lambda_i t)`` (resp. the sum of the
-Gaussian weights), the normalization of [SOG09] / [ASC11]; these defaults follow pyFM's
-``auto_HKS`` / ``auto_WKS`` conventions, so the values agree with ``pyFM.signatures`` given the
-same eigenpairs. The descriptors are isometry invariant but not scale invariant (a mesh
-scaled by s gives values divided by s^2): normalize to unit area first (§2.5, §8.1).
+Gaussian weights), the normalization of [SOG09] / [ASC11]. The descriptors are isometry
+invariant but not scale invariant (a mesh scaled by s gives values divided by s^2): normalize
+to unit area first (§2.5, §8.1).
 
-Written here rather than calling pyFM so they run on a :class:`SpectralBasis` of any
-Laplacian kind and with explicit time/energy lists, vectorized over vertices and scales.
+pyFM (``pyfmaps``) computes the signatures: :func:`hks` and :func:`wks` call
+``pyFM.signatures.HKS`` / ``WKS`` with the eigenpairs of a :class:`SpectralBasis` (any
+Laplacian kind) and explicit time / energy lists. What is written here is the choice of those
+lists (:func:`hks_times`, :func:`wks_energies`: the defaults of pyFM's ``auto_HKS`` /
+``auto_WKS``, but measured from the smallest *non-zero* eigenvalue, so a mesh with several
+components, hence several zero eigenvalues, gets the same range) and the input checks.
 """
 
 from __future__ import annotations
 
 import numpy as np
+from pyFM.signatures.HKS_functions import HKS as _pyfm_hks
+from pyFM.signatures.WKS_functions import WKS as _pyfm_wks
 
 from meshae.geometry.spectral import SpectralBasis
 
@@ -57,15 +62,14 @@ def hks_times(evals: np.ndarray, n_times: int = 16) -> np.ndarray:
 def hks(
     basis: SpectralBasis, n_times: int = 16, times: np.ndarray | None = None, scaled: bool = True
 ) -> np.ndarray:
-    """Heat kernel signature ``(n, n_times)`` (§2.5); ``times`` overrides the automatic range."""
+    """Heat kernel signature ``(n, n_times)`` (§2.5); ``times`` overrides the automatic range.
+
+    Computed by pyFM (``pyFM.signatures.HKS``) from the basis' eigenpairs at these times.
+    """
     times = hks_times(basis.evals, n_times) if times is None else np.asarray(times, dtype=np.float64).ravel()
     if np.any(times <= 0):
         raise ValueError("HKS times must be positive")
-    weights = np.exp(-np.outer(times, basis.evals))  # (T, k)
-    signature = np.square(basis.evecs) @ weights.T  # (n, T)
-    if scaled:
-        signature = signature / weights.sum(axis=1)[None, :]
-    return signature
+    return _pyfm_hks(basis.evals, basis.evecs, times, scaled=scaled)
 
 
 def wks_energies(evals: np.ndarray, n_energies: int = 100, variance: float = 7.0) -> tuple[np.ndarray, float]:
@@ -97,6 +101,8 @@ def wks(
     """Wave kernel signature ``(n, n_energies)`` (§2.5) over the non-zero eigenpairs.
 
     ``energies`` (log-energies) and ``sigma`` override the automatic choice (give both).
+    Computed by pyFM (``pyFM.signatures.WKS``) from the non-zero eigenpairs of the basis
+    (:func:`nonzero_eigenvalue_mask`, the same relative threshold pyFM applies).
     """
     if (energies is None) != (sigma is None):
         raise ValueError("give both energies and sigma, or neither")
@@ -106,9 +112,6 @@ def wks(
     if sigma <= 0:
         raise ValueError(f"sigma must be positive, got {sigma}")
     keep = nonzero_eigenvalue_mask(basis.evals)
-    log_evals = np.log(basis.evals[keep])
-    weights = np.exp(-np.square(energies[:, None] - log_evals[None, :]) / (2.0 * sigma**2))  # (E, k')
-    signature = np.square(basis.evecs[:, keep]) @ weights.T  # (n, E)
-    if scaled:
-        signature = signature / weights.sum(axis=1)[None, :]
-    return signature
+    if not keep.any():
+        raise ValueError("the WKS needs non-zero eigenvalues, the basis has none: use a larger k")
+    return _pyfm_wks(basis.evals[keep], basis.evecs[:, keep], energies, float(sigma), scaled=scaled)

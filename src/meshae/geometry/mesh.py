@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+import scipy.sparse as sp
 
 from meshae.errors import MeshDataError
 
@@ -59,6 +60,64 @@ def validate_arrays(
             source,
         )
     return vertices.astype(np.float64, copy=False), faces.astype(np.int64, copy=False)
+
+
+def _is_torch(x) -> bool:
+    return type(x).__module__.split(".")[0] == "torch"
+
+
+def triangle_cross(corners):
+    """``(c1 - c0) x (c2 - c0)`` of triangles given by their corners ``(..., 3, 3)``: ``(..., 3)``.
+
+    The right-hand face normal scaled by twice the triangle's area. numpy arrays or torch
+    tensors (then ``torch.linalg.cross``, differentiable); the numpy product is written out
+    component-wise (the same operations as ``np.cross``, which is slow on small batches).
+    This and :func:`triangle_areas` are the one place face areas are computed.
+    """
+    u = corners[..., 1, :] - corners[..., 0, :]
+    v = corners[..., 2, :] - corners[..., 0, :]
+    if _is_torch(corners):
+        import torch
+
+        return torch.linalg.cross(u, v, dim=-1)
+    return np.stack(
+        [
+            u[..., 1] * v[..., 2] - u[..., 2] * v[..., 1],
+            u[..., 2] * v[..., 0] - u[..., 0] * v[..., 2],
+            u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0],
+        ],
+        axis=-1,
+    )
+
+
+def triangle_areas(corners):
+    """Areas ``(...)`` of triangles given by their corners ``(..., 3, 3)`` (numpy or torch)."""
+    cross = triangle_cross(corners)
+    if _is_torch(cross):
+        return 0.5 * cross.norm(dim=-1)
+    return 0.5 * np.linalg.norm(cross, axis=-1)
+
+
+def face_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """``(m,)`` triangle areas of a mesh (``(T, m)`` for ``(T, n, 3)`` vertices), float64."""
+    vertices = np.asarray(vertices, dtype=np.float64)
+    return triangle_areas(vertices[..., np.asarray(faces), :])  # corners (..., m, 3, 3)
+
+
+def vertex_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Barycentric vertex areas ``(n,)`` (``(T, n)`` for ``(T, n, 3)`` vertices), §8.1.
+
+    ``a_i = 1/3 sum of the areas of the faces incident to vertex i``; unreferenced vertices get 0.
+    """
+    vertices = np.asarray(vertices, dtype=np.float64)
+    faces = np.asarray(faces, dtype=np.int64)
+    face_area = face_areas(vertices, faces)  # (..., m)
+    n, m = vertices.shape[-2], faces.shape[0]
+    incidence = sp.csr_matrix(
+        (np.full(3 * m, 1.0 / 3.0), (faces.reshape(-1), np.repeat(np.arange(m), 3))), shape=(n, m)
+    )
+    lead = face_area.shape[:-1]
+    return (incidence @ face_area.reshape(-1, m).T).T.reshape(*lead, n)
 
 
 @dataclass(frozen=True, eq=False)

@@ -28,8 +28,8 @@ from typing import Any
 import numpy as np
 from scipy.spatial import cKDTree
 
-from meshae.geometry.mesh import Mesh, validate_arrays
-from meshae.geometry.normalize import vertex_areas as barycentric_vertex_areas
+from meshae.geometry.mesh import Mesh, face_areas, triangle_areas, validate_arrays
+from meshae.geometry.mesh import vertex_areas as barycentric_vertex_areas
 
 __all__ = [
     "vertex_mse",
@@ -131,17 +131,15 @@ def vertex_areas(vertices: Any, faces: Any, normalize: bool = False) -> Any:
 
     These are the weights ``α_i`` of the vertex measure in eq. (2.6); ``normalize=True`` scales
     them to sum 1 (a probability measure). Unreferenced vertices get 0. numpy in, numpy out
-    (validated, then :func:`meshae.geometry.normalize.vertex_areas`); torch tensors in, a
-    differentiable torch tensor out (the same rule in torch ops, for use inside a loss).
+    (validated, then :func:`meshae.geometry.mesh.vertex_areas`); torch tensors in, a
+    differentiable torch tensor out (the same rule in torch ops, for use inside a loss; face
+    areas by :func:`meshae.geometry.mesh.triangle_areas`).
     """
     if _is_torch(vertices):
         import torch
 
         faces_t = torch.as_tensor(faces, dtype=torch.long, device=vertices.device)
-        corners = vertices[faces_t]
-        face_area = 0.5 * torch.linalg.cross(
-            corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0], dim=-1
-        ).norm(dim=-1)
+        face_area = triangle_areas(vertices[faces_t])
         areas = torch.zeros(vertices.shape[0], dtype=vertices.dtype, device=vertices.device)
         areas = areas.index_add(0, faces_t.reshape(-1), (face_area / 3.0).repeat_interleave(3))
         if normalize:
@@ -181,7 +179,7 @@ def sample_surface(
     if int(n) < 1:
         raise ValueError(f"sample_surface: n must be a positive number of samples, got {n}")
     mesh = trimesh.Trimesh(vertices, faces, process=False, validate=False)
-    face_area = mesh.area_faces
+    face_area = face_areas(vertices, faces)
     _positive_total(face_area.sum(), "sample_surface")
     points, face_ids, barycentric = trimesh.sample.sample_surface(
         mesh, int(n), face_weight=face_area, return_barycentric=True, seed=seed

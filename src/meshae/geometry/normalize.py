@@ -18,10 +18,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
 from meshae.errors import MeshDataError
-from meshae.geometry.checks import face_areas
+from meshae.geometry.mesh import vertex_areas  # re-exported: the one implementation is in mesh.py
 
 __all__ = [
     "NormalizationParams",
@@ -103,19 +102,6 @@ def normalize_to_unit_cube(
     else:
         raise ValueError(f"unknown method {method!r}: use 'centered' or 'minmax'")
     return params.apply(vertices), params
-
-
-def vertex_areas(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    """Barycentric vertex areas (one third of each incident face's area), ``(..., n)``."""
-    vertices = np.asarray(vertices, dtype=np.float64)
-    faces = np.asarray(faces, dtype=np.int64)
-    face_area = face_areas(vertices, faces)  # (..., m)
-    n, m = vertices.shape[-2], faces.shape[0]
-    incidence = sp.csr_matrix(
-        (np.full(3 * m, 1.0 / 3.0), (faces.reshape(-1), np.repeat(np.arange(m), 3))), shape=(n, m)
-    )
-    lead = face_area.shape[:-1]
-    return (incidence @ face_area.reshape(-1, m).T).T.reshape(*lead, n)
 
 
 def normalize_unit_area(

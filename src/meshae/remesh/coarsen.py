@@ -55,7 +55,7 @@ import numpy as np
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from meshae.geometry.mesh import validate_arrays
+from meshae.geometry.mesh import triangle_areas, validate_arrays
 
 __all__ = ["CoarseningResult", "coarsen"]
 
@@ -305,7 +305,7 @@ def coarsen(
     if regularized:
         tri = pos[faces]
         lengths = np.linalg.norm(tri - np.roll(tri, -1, axis=1), axis=2)  # edges (0,1), (1,2), (2,0)
-        areas = 0.5 * np.linalg.norm(_cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+        areas = triangle_areas(tri)
         longest_arr = np.zeros(n)
         largest_arr = np.zeros(n)
         for k in range(3):
@@ -481,7 +481,7 @@ def coarsen(
                 fs = np.fromiter((f for _, f in pairs_f), dtype=np.int64, count=len(pairs_f))
                 tri = pos[faces_array[fs]]
                 dist = np.linalg.norm(tri - pos[xs][:, None, :], axis=2)  # 0 at x itself
-                area = 0.5 * np.linalg.norm(_cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), axis=1)
+                area = triangle_areas(tri)
                 order = np.argsort(xs, kind="stable")
                 xs_sorted = xs[order]
                 starts = np.flatnonzero(np.r_[True, xs_sorted[1:] != xs_sorted[:-1]])

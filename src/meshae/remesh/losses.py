@@ -24,6 +24,8 @@ import numpy as np
 import torch
 from scipy.spatial import cKDTree
 
+from meshae.geometry.mesh import triangle_areas
+
 __all__ = [
     "sample_surface_points",
     "sample_edge_points",
@@ -54,7 +56,7 @@ def sample_surface_points(
     """
     corners = vertices[faces]
     with torch.no_grad():
-        areas = torch.linalg.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0], dim=-1).norm(dim=-1)
+        areas = triangle_areas(corners)
         if not torch.isfinite(areas).all():
             raise NonFiniteGeometry("sample_surface_points: face areas are not finite")
         if float(areas.sum()) <= 0:

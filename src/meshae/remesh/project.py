@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from meshae.errors import MeshDataError
-from meshae.geometry.mesh import validate_arrays
+from meshae.geometry.mesh import triangle_areas, validate_arrays
 
 __all__ = ["SurfaceProjection", "project_to_surface", "barycentric_coordinates"]
 
@@ -55,7 +55,7 @@ def barycentric_coordinates(points: np.ndarray, a: np.ndarray, b: np.ndarray, c:
     points, a, b, c = arrays
     bad = ~np.isfinite(coords).all(axis=1)
     if not bad.all():  # a triangle of tiny but non-zero area can give huge coordinates too
-        area2 = np.linalg.norm(np.cross(b - a, c - a), axis=1)
+        area2 = 2.0 * triangle_areas(np.stack([a, b, c], axis=1))
         scale2 = np.maximum.reduce([((b - a) ** 2).sum(1), ((c - b) ** 2).sum(1), ((a - c) ** 2).sum(1)])
         bad |= area2 <= 1e-12 * np.maximum(scale2, np.finfo(float).tiny)
     if bad.any():

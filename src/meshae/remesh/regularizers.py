@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 import torch
 
+from meshae.geometry.mesh import triangle_cross
 from meshae.geometry.topology import edge_incidence
 
 __all__ = [
@@ -109,8 +110,7 @@ def laplacian_loss(vertices: torch.Tensor, topology: MeshTopology) -> torch.Tens
 
 def face_normals(vertices: torch.Tensor, faces: torch.Tensor, eps: float = 1e-12) -> torch.Tensor:
     """Unit face normals ``(m, 3)`` (right-hand rule over the face's vertex order)."""
-    corners = vertices[faces]
-    normals = torch.linalg.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0], dim=-1)
+    normals = triangle_cross(vertices[faces])  # twice the face area in length
     return normals / normals.norm(dim=-1, keepdim=True).clamp(min=eps)
 
 

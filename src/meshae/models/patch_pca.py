@@ -21,6 +21,7 @@ from typing import Mapping
 import torch
 
 from meshae.models.base import ConnectivityInfo, MeshAutoencoder, register_model
+from meshae.models.baselines.pca import PrincipalBasis
 from meshae.patches import assemble_patches, centre_patches, extract_patches
 
 __all__ = ["PatchModel", "PatchPCA"]
@@ -80,11 +81,11 @@ class PatchPCA(PatchModel):
 
     def __init__(self, latent_dim: int, level: int = 4):
         super().__init__(latent_dim, level)
-        dim = 3 * self.patch_size
-        self.register_buffer("mean", torch.zeros(dim, dtype=torch.float64))
-        self.register_buffer("components", torch.zeros(self.latent_dim, dim, dtype=torch.float64))
-        self.register_buffer("singular_values", torch.zeros(self.latent_dim, dtype=torch.float64))
-        self.register_buffer("fitted", torch.zeros((), dtype=torch.bool))
+        self.basis = PrincipalBasis(3 * self.patch_size, self.latent_dim)
+
+    @property
+    def components(self) -> torch.Tensor:
+        return self.basis.components
 
     def fit(self, train: Mapping[str, torch.Tensor]) -> None:
         """Mean and leading ``hr_p`` right singular vectors of all centred training patches."""
@@ -92,32 +93,17 @@ class PatchPCA(PatchModel):
         for key, frames in train.items():
             self.check_input(frames, key)
             patches, _ = self.normalize(frames, key)
-            rows.append(patches.reshape(-1, 3 * self.patch_size).to(torch.float64))
-        data = torch.cat(rows)
-        if self.latent_dim > min(data.shape):
-            raise ValueError(f"PatchPCA latent_dim (hr_p) = {self.latent_dim} exceeds the rank {min(data.shape)} "
-                             f"of {data.shape[0]} training patches")
-        mean = data.mean(dim=0)
-        _, singular_values, vh = torch.linalg.svd(data - mean, full_matrices=False)
-        self.mean.copy_(mean)
-        self.components.copy_(vh[: self.latent_dim])
-        self.singular_values.copy_(singular_values[: self.latent_dim])
-        self.fitted.fill_(True)
-
-    def _require_fit(self) -> None:
-        if not bool(self.fitted):
-            raise RuntimeError("PatchPCA is not fitted: call fit() (or load a checkpoint) first")
+            rows.append(patches.reshape(-1, 3 * self.patch_size))
+        self.basis.fit(torch.cat(rows), "PatchPCA latent_dim (hr_p)")
 
     def encode(self, inputs: torch.Tensor, key: str | None = None) -> torch.Tensor:
         """Centred patches ``(B, nb, P, 3)`` → concatenated patch codes ``(B, nb · hr_p)``."""
-        self._require_fit()
-        flat = inputs.reshape(*inputs.shape[:2], -1).to(torch.float64)
-        codes = (flat - self.mean) @ self.components.T
-        return codes.reshape(inputs.shape[0], -1).to(inputs.dtype)
+        self.basis._require_fit(type(self).__name__)
+        codes = self.basis.project(inputs.reshape(*inputs.shape[:2], -1))
+        return codes.reshape(inputs.shape[0], -1)
 
     def decode(self, latent: torch.Tensor, key: str | None = None) -> torch.Tensor:
         """Concatenated codes ``(B, nb · hr_p)`` → centred patches ``(B, nb, P, 3)``."""
-        self._require_fit()
-        codes = latent.reshape(latent.shape[0], -1, self.latent_dim).to(torch.float64)
-        flat = self.mean + codes @ self.components
-        return flat.reshape(*codes.shape[:2], self.patch_size, 3).to(latent.dtype)
+        self.basis._require_fit(type(self).__name__)
+        flat = self.basis.expand(latent.reshape(latent.shape[0], -1, self.latent_dim))
+        return flat.reshape(*flat.shape[:2], self.patch_size, 3)

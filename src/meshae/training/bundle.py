@@ -90,7 +90,11 @@ def load_model_bundle(path: str | Path, device: str | torch.device = "cpu") -> T
     for name, entry in payload["models"].items():
         spec = entry["spec"]
         model = build_model(spec["name"], spec["n_vertices"], spec["latent_dim"], **spec["params"])
-        model.load_state_dict(entry["state"])
+        try:
+            model.load_state_dict(entry["state"])
+        except RuntimeError as error:  # the model's layout changed since the bundle was written
+            raise ValueError(f"{path}: the saved {spec['name']!r} model does not fit the current code ({error}); "
+                             "retrain it (delete the run directory)") from None
         models[name] = model.to(device).eval()
     if payload["joint"]:
         return TrainedModels(joint=models[JOINT])

@@ -57,6 +57,9 @@ class ModelConfig:
     eval_batch_size: int = 64
     seed_independent: bool = False  # result does not depend on the seed: tables run one seed
     closed_form: bool = False  # fitted in closed form: the optimizer settings (train.*) do not matter
+    # train.* values this model overrides, whatever the experiment says (the thesis trains the
+    # spatial CoSMA with lr 1e-3 and the spectral one with 1e-4 in the same tables)
+    train: Dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass

@@ -32,10 +32,10 @@ from meshae.run.config import ConfigError, check_config, config_hash, eval_dir_o
 from meshae.run.tracking import Tracker, default_tracking_uri
 from meshae.utils.atomic import atomic_write_text
 
-__all__ = ["prepare_step", "prepare_sr_step", "load_members", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths", "code_version", "model_kwargs"]
+__all__ = ["train_settings", "prepare_step", "prepare_sr_step", "load_members", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths", "code_version", "model_kwargs"]
 
 log = logging.getLogger(__name__)
-_MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent", "closed_form")
+_MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent", "closed_form", "train")
 
 
 def code_version() -> str:
@@ -61,6 +61,16 @@ def model_kwargs(cfg: DictConfig) -> dict[str, Any]:
     kwargs = {key: value for key, value in section.items() if key not in (*_MODEL_KEYS, "params")}
     kwargs.update(section.get("params") or {})
     return kwargs
+
+
+def train_settings(resolved: Mapping[str, Any]):
+    """``TrainSettings`` of a resolved config: ``train`` with the model's own ``model.train`` on top."""
+    from meshae.training import TrainSettings
+
+    unknown = sorted(set(resolved["model"].get("train") or {}) - set(resolved["train"]))
+    if unknown:
+        raise ConfigError(f"model.train sets {unknown}, which are not train settings ({sorted(resolved['train'])})")
+    return TrainSettings(**{**resolved["train"], **(resolved["model"].get("train") or {})})
 
 
 def make_tracker(cfg: DictConfig) -> Tracker:
@@ -163,14 +173,14 @@ def train_step(cfg: DictConfig) -> Path:
     check_config(cfg)  # before the slow imports: a bad config fails at once
     from meshae.models import build_model
     from meshae.studies.reconstruction import fit_models
-    from meshae.training import TrainSettings, TrainingDivergedError
-    from meshae.training.bundle import save_model_bundle
+    from meshae.training import TrainingDivergedError
+    from meshae.training.bundle import JOINT, save_model_bundle
 
     run_dir = Path(run_dir_of(cfg))
     resume_dir = run_dir / "resume"
     fingerprint = config_hash(cfg)
     resolved = to_plain(cfg)
-    settings = TrainSettings(**resolved["train"])
+    settings = train_settings(resolved)
     model_params = model_kwargs(cfg)
     members = load_members(cfg)
 
@@ -192,7 +202,8 @@ def train_step(cfg: DictConfig) -> Path:
     try:
         models, histories = fit_models(
             members, build, settings, checkpoint_dir=resume_dir, fingerprint=fingerprint,
-            callbacks_for=lambda name: [tracker.epoch_logger(prefix=name)],
+            # a joint model logs train_loss and train_loss/<connectivity>; per-connectivity ones train_loss/<seq>
+            callbacks_for=lambda name: [tracker.epoch_logger(prefix="" if name == JOINT else name)],
         )
     except KeyboardInterrupt:
         tracker.end("KILLED")

@@ -108,10 +108,11 @@ class CollectionMember:
         if kind not in INPUT_KINDS:
             raise ValueError(f"input kind must be one of {INPUT_KINDS}, got {kind!r}")
 
-    def inputs(self, kind: str, split: str | None = None) -> np.ndarray:
-        """Model inputs ``(T', n_kind, 3)`` float32: the irregular frames or their SR frames."""
+    def inputs(self, kind: str, split: str | None = None, first: int | None = None) -> np.ndarray:
+        """Model inputs ``(T', n_kind, 3)`` float32: the irregular frames or their SR frames
+        (of one split, and only the ``first`` ones if given)."""
         self._require(kind)
-        frames = self.sequence.frames(split)
+        frames = self.sequence.frames(split)[:first]
         if kind == "irregular":
             return frames
         return self.semiregular.from_irregular(frames.astype(np.float64)).astype(np.float32)
@@ -124,7 +125,7 @@ class CollectionMember:
     def connectivity(self, kind: str) -> ConnectivityInfo:
         """What a model may know of this connectivity (its mesh, frame 0 as the template)."""
         self._require(kind)
-        template = self.inputs(kind)[0]
+        template = self.inputs(kind, first=1)[0]
         if kind == "irregular":
             return ConnectivityInfo(self.name, self.sequence.faces, template)
         hierarchy = self.semiregular.hierarchy
@@ -273,7 +274,7 @@ def per_shape_errors(
             "model_input": model.input_kind, "test_only": member.test_only,
             "frame": indices, "frame_label": [member.sequence.frame_labels[i] for i in indices],
             "n_vertices": member.sequence.n_vertices,
-            "n_model_vertices": member.inputs(model.input_kind)[:1].shape[1], "rec_err": errors,
+            "n_model_vertices": member.inputs(model.input_kind, first=1).shape[1], "rec_err": errors,
         }
         for key, values in member.sequence.attributes.items():
             frame[key] = [values[i] for i in indices]

@@ -5,6 +5,7 @@ Importing this package registers the built-in models with :func:`meshae.models.b
 
 from meshae.models.base import MODEL_REGISTRY, ConnectivityInfo, MeshAutoencoder, build_model, model_class, register_model
 from meshae.models.baselines.pca import PCAAutoencoder
+from meshae.models.cosma import SpatialCoSMA, SpectralCoSMA
 from meshae.models.fc_ae import FullyConnectedAutoencoder
 from meshae.models.patch_ae import PatchAutoencoder
 from meshae.models.patch_pca import PatchPCA
@@ -20,4 +21,6 @@ __all__ = [
     "register_model",
     "PCAAutoencoder",
     "FullyConnectedAutoencoder",
+    "SpatialCoSMA",
+    "SpectralCoSMA",
 ]

@@ -97,8 +97,35 @@ class PatchFCAEConfig(ModelConfig):
     activation: str = "elu"
 
 
+@dataclass
+class CoSMASpatialConfig(ModelConfig):
+    """Spatial CoSMA (§5.2, Table 5.1; meshae.models.cosma.SpatialCoSMA). Thesis lr: train.lr=1e-3."""
+
+    level: int = 4  # SR refinement level of the patches
+    padding: int = 2  # padding size PS (Algorithm 2)
+    channels: List[int] = field(default_factory=lambda: [16, 32])
+    kernel_sizes: List[int] = field(default_factory=lambda: [2, 1, 1, 2, 1])  # KS of the five HexConvs
+    surface_aware: bool = True  # eq. (5.9); False: plain patch MSE (Table 8.11)
+    rotation_augment: bool = True  # random 0/120/240 degree patch rotations (§8.1)
+    hex_backend: str = "axial"  # axial | hexagdly | gather (same outputs)
+
+
+@dataclass
+class CoSMASpectralConfig(ModelConfig):
+    """Spectral CoSMA (§5.2, Table 5.1; meshae.models.cosma.SpectralCoSMA). Thesis lr: train.lr=1e-4."""
+
+    level: int = 4
+    padding: int = 2
+    channels: List[int] = field(default_factory=lambda: [16, 32])
+    K: int = 6  # Chebyshev polynomials per convolution
+    surface_aware: bool = True
+    rotation_augment: bool = True
+    cheb_backend: str = "auto"  # auto (sparse on CPU, dense on GPU) | dense | sparse | stencil | pyg (same outputs)
+
+
 MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig, "patch_pca_schema": PatchPCAConfig,
                  "patch_fc_ae_schema": PatchFCAEConfig,
+                 "cosma_spatial_schema": CoSMASpatialConfig, "cosma_spectral_schema": CoSMASpectralConfig,
                  "generic_schema": GenericModelConfig}
 
 

@@ -1,0 +1,21 @@
+# Spectral CoSMA (§5.2, Table 5.1): one joint model for the padded (PS = 2) level-4 patches of all
+# SR meshes of a collection; Chebyshev convolutions with K = 6, 16/32 channels, ELU,
+# hr_p = 10 per patch -> 23,053 parameters; surface-aware loss (eq. 5.9), patch rotations
+# 0/120/240 degrees as augmentation (§8.1).
+# Thesis optimizer (§8.1): Adam, 150 epochs; model.train overrides the experiment's train.* with them.
+defaults:
+  - cosma_spectral_schema
+  - _self_
+name: cosma_spectral
+arch: cosma_spectral
+latent_dim: 10
+level: 4
+padding: 2
+channels: [16, 32]
+K: 6
+surface_aware: true
+rotation_augment: true
+cheb_backend: auto  # sparse on a CPU, dense on a GPU; all backends give the same outputs
+train:  # the thesis's optimizer settings for this model (§8.1), whatever the experiment says
+  lr: 1.0e-4
+  epochs: 150

@@ -19,7 +19,8 @@ import pandas as pd
 
 from meshae.utils.atomic import atomic_write_text
 
-__all__ = ["load_thesis_numbers", "thesis_cell", "format_cell", "assemble_table", "write_table", "MODEL_LABELS"]
+__all__ = ["load_thesis_numbers", "thesis_cell", "format_cell", "assemble_table", "write_table", "MODEL_LABELS",
+           "THESIS_MODEL_IDS"]
 
 DASH = "–"
 NOT_RUN = "not run"
@@ -30,7 +31,10 @@ MODEL_LABELS = {
     "spectral_cosma": "Spectral CoSMA", "spatial_cosma_rl3": "Spatial CoSMA rl=3",
     "spectral_cosma_rl3": "Spectral CoSMA rl=3", "cclb_ae": "CCLB-AE",
     "patch_pca": "Patch PCA (joint)", "patch_fc_ae": "Patch FC-AE (joint)",
+    "cosma_spatial": "Spatial CoSMA", "cosma_spectral": "Spectral CoSMA",
 }
+# our model names whose thesis rows carry another id in thesis_numbers.csv
+THESIS_MODEL_IDS = {"cosma_spatial": "spatial_cosma", "cosma_spectral": "spectral_cosma"}
 
 
 def load_thesis_numbers() -> pd.DataFrame:
@@ -94,7 +98,8 @@ def assemble_table(
     if include_thesis_models:
         settings = {s for s in setting_of.values() if s is not None}
         reported = numbers[(numbers["table"] == table) & numbers["setting"].isin(settings)]["model"]
-        rows += [m for m in dict.fromkeys(reported) if m not in rows]
+        ours = {THESIS_MODEL_IDS.get(m, m) for m in rows}
+        rows += [m for m in dict.fromkeys(reported) if m not in ours]
     records = []
     for model in rows:
         record: dict[str, str | int] = {"model": MODEL_LABELS.get(model, model)}
@@ -108,7 +113,7 @@ def assemble_table(
                 record[column] = DASH
             else:
                 record[column] = format_cell(float(np.mean(values)), float(np.std(values)) if len(values) > 1 else None)
-            record[f"{column} (thesis)"] = thesis_cell(numbers, table, setting_of[column], model)
+            record[f"{column} (thesis)"] = thesis_cell(numbers, table, setting_of[column], THESIS_MODEL_IDS.get(model, model))
         records.append(record)
     return pd.DataFrame.from_records(records).set_index("model")
 

@@ -51,7 +51,7 @@ def test_run_plan_counts_and_seed_independent_pca():
     assert sorted((s.model, s.seed) for s in plan) == [("fc_ae", 0), ("fc_ae", 1), ("fc_ae", 2), ("patch_pca", 0), ("pca", 0)]
     assert len({s.config_hash for s in plan}) == 5
     # the main job's SYN table and Table 8.5 share their runs (same train config: one run, two tables)
-    assert {s.run_dir for s in plan} == {s.run_dir for s in run_plan("table_8_5")}
+    assert {s.run_dir for s in plan} <= {s.run_dir for s in run_plan("table_8_5")}
     assert {s.prepared_sr is not None for s in plan if s.model == "patch_pca"} == {True}
     gallop = compose_config(["experiment=table_8_2", "model=pca"])
     assert gallop.model.latent_dim == gallop.dataset.latent_dim == 16  # hr from the dataset

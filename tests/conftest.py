@@ -35,3 +35,15 @@ def shared_data() -> Path:
     if not (path / "gallop").is_dir():
         pytest.skip(f"shared real meshes not found at {path} (set MESHAE_SHARED_DATA)")
     return path
+
+
+@pytest.fixture(scope="module")
+def one_torch_thread():
+    """One torch intra-op thread for a test module, restored afterwards: on a busy 2-core
+    machine two threads straggle (5-15x slower for the CoSMA layers, benchmarks/bench_cosma.py)."""
+    import torch
+
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)
+    yield
+    torch.set_num_threads(threads)

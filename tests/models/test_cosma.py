@@ -24,14 +24,7 @@ TOTALS = {"cosma_spatial": 30_090, "cosma_spectral": 23_053}
 MODELS = list(TOTALS)
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_thread():
-    """One intra-op thread: on a busy 2-core machine two threads straggle (5-15x slower, see
-    benchmarks/bench_cosma.py); restored afterwards."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 def _frames(vertices: np.ndarray, count: int, seed: int = 0) -> torch.Tensor:

@@ -11,14 +11,7 @@ from meshae.nn.patch_ops import NodeMap
 from meshae.patches import patch_grid, patch_hierarchy
 
 
-@pytest.fixture(autouse=True, scope="module")
-def _one_thread():
-    """One intra-op thread: on a busy 2-core machine two threads straggle (5-15x slower, see
-    benchmarks/bench_cosma.py); restored afterwards."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    yield
-    torch.set_num_threads(threads)
+pytestmark = pytest.mark.usefixtures("one_torch_thread")
 
 
 @pytest.mark.parametrize("kernel_size", [1, 2, 3])

@@ -123,6 +123,11 @@ def test_joint_model_trained_on_two_connectivities_through_the_console_scripts(r
     assert set(per_shape["sequence"]) == set(COMPONENTS) and set(per_shape["model_input"]) == {"semiregular"}
     sizes = per_shape.groupby("sequence")["n_vertices"].first()
     assert sizes["rail_left"] != sizes["crash_box_left"]  # two connectivities, one model, irregular RecErr
+    # the concatenated patch embeddings of every test frame: (frames, #patches x hr_p)
+    with np.load(results / "evaluate/adhoc/beams/patch_fc_ae/seed0/embeddings.npz") as embeddings:
+        for name in COMPONENTS:
+            n_patches = models.joint.connectivities[name].patch_vertices.shape[0]
+            assert embeddings[name].shape == ((per_shape["sequence"] == name).sum(), n_patches * 10)
 
 
 def test_joint_resume_equals_an_uninterrupted_run(results, tmp_path):

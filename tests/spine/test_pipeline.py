@@ -66,7 +66,7 @@ def test_tiny_end_to_end_and_mlflow_contents(tmp_path):
     artifacts = {a.path for a in client.list_artifacts(fc_run.info.run_id)}
     assert {"model.pt", "config.yaml", "evaluation"} <= artifacts
     assert {a.path for a in client.list_artifacts(fc_run.info.run_id, "evaluation")} == {
-        "evaluation/per_shape.csv", "evaluation/summary.json"}
+        "evaluation/per_shape.csv", "evaluation/embeddings.npz", "evaluation/summary.json"}
 
 
 _WORKER = textwrap.dedent(

@@ -238,8 +238,9 @@ def train_step(cfg: DictConfig) -> Path:
 def evaluate_step(cfg: DictConfig) -> Path:
     """Reconstruct the test split, RecErr (eq. (8.1)) per shape and its summary (§8.2).
 
-    Writes ``per_shape.csv`` and ``summary.json`` into ``paths.eval_dir`` and logs the summary
-    metrics and both files to the training run in MLflow. With ``evaluate.dataset`` set (train
+    Writes ``per_shape.csv``, ``embeddings.npz`` (the hidden representation of every test frame,
+    per sequence) and ``summary.json`` into ``paths.eval_dir`` and logs the summary metrics and
+    the files to the training run in MLflow. With ``evaluate.dataset`` set (train
     here, test there, Table 8.7) the run is evaluated on that dataset's test split instead, in
     ``<eval_dir>/on_<dataset>``, its columns named ``<column>_from_<training dataset>``.
     """
@@ -247,7 +248,7 @@ def evaluate_step(cfg: DictConfig) -> Path:
     import numpy as np
     import torch
 
-    from meshae.studies.reconstruction import per_shape_errors, summarize
+    from meshae.studies.reconstruction import per_shape_errors, summarize, test_embeddings
     from meshae.training.bundle import load_model_bundle
     from meshae.training.loop import resolve_device
 
@@ -276,6 +277,7 @@ def evaluate_step(cfg: DictConfig) -> Path:
         groups = summarize(per_shape, dataset=dataset.name + suffix)
     csv_path = eval_dir / "per_shape.csv"
     atomic_write_text(csv_path, per_shape.to_csv(index=False))
+    embeddings_path = _save_embeddings(eval_dir / "embeddings.npz", test_embeddings(models, members, device=str(device)))
     summary = {"table": cfg.table.name, "dataset": cfg.dataset.name, "test_dataset": dataset.name, "model": cfg.model.name,
                "seed": int(cfg.train.seed), "config_hash": fingerprint, "evaluate_hash": config_hash(cfg, "evaluate"),
                "groups": groups, "code_version": code_version(),
@@ -293,11 +295,24 @@ def evaluate_step(cfg: DictConfig) -> Path:
     out = _write_json(eval_dir / "summary.json", summary)
     if tracker.enabled:
         tracker.log_artifact(csv_path, "evaluation")
+        tracker.log_artifact(embeddings_path, "evaluation")
         tracker.log_artifact(out, "evaluation")
         tracker.end()
     log.info("evaluated %s on %s (seed %d): %s", cfg.model.name, cfg.dataset.name, cfg.train.seed,
              {k: round(v["mean"], 6) for k, v in groups.items()})
     return out
+
+
+def _save_embeddings(path: Path, embeddings: Mapping[str, Any]) -> Path:
+    """``embeddings.npz``: one ``(T', hr)`` array per sequence (the embedding studies read it)."""
+    import numpy as np
+
+    from meshae.utils.atomic import atomic_path
+
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as handle:
+            np.savez_compressed(handle, **{name: np.asarray(values) for name, values in embeddings.items()})
+    return path
 
 
 def _test_config(cfg: DictConfig) -> tuple[DictConfig, str]:

@@ -47,6 +47,7 @@ __all__ = [
     "fit_models",
     "reconstruct",
     "reconstruct_irregular",
+    "test_embeddings",
     "per_shape_errors",
     "summarize",
 ]
@@ -239,6 +240,26 @@ def reconstruct_irregular(model: MeshAutoencoder, member: CollectionMember, spli
         model.add_connectivity(member.connectivity(kind))
     outputs = reconstruct(model, member.inputs(kind, split), batch_size=batch_size, device=device, key=member.name)
     return member.to_irregular(outputs, kind)
+
+
+@torch.no_grad()
+def test_embeddings(models: TrainedModels, members: Sequence[CollectionMember], split: str = "test",
+                    device: str = "auto") -> dict[str, np.ndarray]:
+    """The hidden representation ``en(V)`` (eq. 3.9) of every ``split`` frame of every member,
+    ``{sequence: (T', hr)}`` — for a patch model the concatenated patch embeddings (§5.2.4), in
+    patch order. Members without a model (test-only, per-connectivity) are left out."""
+    target = resolve_device(device)
+    embeddings = {}
+    for member in as_members(members):
+        if models.joint is None and member.name not in models.per_sequence:
+            continue
+        model = models.model_for(member.name).to(target).eval()
+        if not model.per_connectivity and member.name not in model.connectivities:
+            model.add_connectivity(member.connectivity(model.input_kind))
+        frames = torch.as_tensor(member.inputs(model.input_kind, split), dtype=torch.float32, device=target)
+        if len(frames):
+            embeddings[member.name] = model.embed(frames, member.name).double().cpu().numpy()
+    return embeddings
 
 
 def per_shape_errors(

@@ -95,11 +95,10 @@ import torch
 from torch import nn
 
 from meshae.models.base import ConnectivityInfo, register_model
-from meshae.models.patch_pca import PatchModel
+from meshae.models.patch_pca import PatchModel, PatchTables
 from meshae.nn.chebconv import DEFAULT_CHEB_BACKEND, ChebConv
 from meshae.nn.hexconv import DEFAULT_HEX_BACKEND, HexConv
 from meshae.nn.patch_ops import PatchPool, PatchUnpool
-from meshae.patches.extract import patch_multiplicity
 from meshae.patches.grid import patch_hierarchy
 from meshae.patches.padding import pad_patches, padding_tensors, patch_padding
 
@@ -120,20 +119,24 @@ class AugmentedBatch(NamedTuple):
 class _Context:
     """Per-connectivity tensors: padding tables and surface-aware weights, cached per device."""
 
-    def __init__(self, info: ConnectivityInfo, level: int, padding: int):
+    def __init__(self, info: ConnectivityInfo, level: int, padding: int, patch_tables: PatchTables):
         tables = patch_padding(info.patch_vertices, level, padding)
         self.index, self.weight = padding_tensors(tables)
-        self.patches = torch.as_tensor(info.patch_vertices, dtype=torch.long)
-        multiplicity = patch_multiplicity(self.patches, info.n_vertices)
-        self.surface_weight = (1.0 / multiplicity[self.patches]).to(torch.float32)  # (nb, P), eq. (5.9)
-        self.n_vertices = info.n_vertices
+        self.patch_tables = patch_tables  # the patch table and multiplicity PatchModel keeps
+        multiplicity = patch_tables.multiplicity
+        self.surface_weight = (1.0 / multiplicity[patch_tables.patches]).to(torch.float32)  # (nb, P), eq. (5.9)
         self.boundary = tables.boundary
         self._device = torch.device("cpu")
+
+    @property
+    def patches(self) -> torch.Tensor:
+        return self.patch_tables.patches
 
     def to(self, device: torch.device) -> "_Context":
         if device != self._device:
             self.index, self.weight = self.index.to(device), self.weight.to(device)
-            self.patches, self.surface_weight = self.patches.to(device), self.surface_weight.to(device)
+            self.surface_weight = self.surface_weight.to(device)
+            self.patch_tables.to(device)
             self._device = device
         return self
 
@@ -202,7 +205,7 @@ class CoSMA(PatchModel):
 
     def build_context(self, info: ConnectivityInfo) -> None:
         super().build_context(info)  # level check, patch table for reassembly
-        self._contexts[info.key] = _Context(info, self.level, self.padding)
+        self._contexts[info.key] = _Context(info, self.level, self.padding, self._tables[info.key])
 
     def _context(self, key: str, device: torch.device) -> _Context:
         return self._contexts[self._key(key)].to(device)

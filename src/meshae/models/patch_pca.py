@@ -22,9 +22,9 @@ import torch
 
 from meshae.models.base import ConnectivityInfo, MeshAutoencoder, register_model
 from meshae.models.baselines.pca import PrincipalBasis
-from meshae.patches import assemble_patches, centre_patches, extract_patches
+from meshae.patches import assemble_patches, centre_patches, extract_patches, patch_multiplicity
 
-__all__ = ["PatchModel", "PatchPCA"]
+__all__ = ["PatchModel", "PatchTables", "PatchPCA"]
 
 
 class PatchModel(MeshAutoencoder):
@@ -49,28 +49,40 @@ class PatchModel(MeshAutoencoder):
         if self.latent_dim > 3 * self.patch_size:
             raise ValueError(f"latent_dim (hr_p) = {self.latent_dim} exceeds the {3 * self.patch_size} "
                              f"coordinates of a level-{level} patch")
-        self._tables: dict[str, torch.Tensor] = {}
+        self._tables: dict[str, PatchTables] = {}
 
     def build_context(self, info: ConnectivityInfo) -> None:
         if info.level != self.level:
             raise ValueError(f"{type(self).__name__}(level={self.level}): connectivity {info.key!r} is an SR mesh "
                              f"of level {info.level}")
-        self._tables[info.key] = torch.as_tensor(info.patch_vertices, dtype=torch.long)
+        self._tables[info.key] = PatchTables(info.patch_vertices, info.n_vertices)
 
-    def _table(self, key: str, device: torch.device) -> torch.Tensor:
-        table = self._tables[self._key(key)]
-        if table.device != device:
-            table = self._tables[key] = table.to(device)
-        return table
+    def _table(self, key: str, device: torch.device) -> "PatchTables":
+        return self._tables[self._key(key)].to(device)
 
     def normalize(self, vertices, key=None):
         """Patches of the mesh, each translated to zero mean; the state is the patch centres."""
-        patches = extract_patches(vertices, self._table(key, vertices.device))
+        patches = extract_patches(vertices, self._table(key, vertices.device).patches)
         return centre_patches(patches)
 
     def denormalize(self, output, state, key=None):
-        table = self._table(key, output.device)
-        return assemble_patches(output + state, table, self.connectivities[key].n_vertices)
+        tables = self._table(key, output.device)
+        return assemble_patches(output + state, tables.patches, tables.n_vertices, counts=tables.multiplicity)
+
+
+class PatchTables:
+    """One connectivity's patch table and the multiplicity of its vertices (copies in patches),
+    built once and kept per device."""
+
+    def __init__(self, patch_vertices, n_vertices: int):
+        self.patches = torch.as_tensor(patch_vertices, dtype=torch.long)
+        self.n_vertices = int(n_vertices)
+        self.multiplicity = patch_multiplicity(self.patches, self.n_vertices)
+
+    def to(self, device: torch.device) -> "PatchTables":
+        if self.patches.device != device:
+            self.patches, self.multiplicity = self.patches.to(device), self.multiplicity.to(device)
+        return self
 
 
 @register_model("patch_pca")

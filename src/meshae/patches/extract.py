@@ -30,14 +30,19 @@ def patch_multiplicity(patch_vertices: torch.Tensor, n_vertices: int) -> torch.T
     return counts
 
 
-def assemble_patches(patches: torch.Tensor, patch_vertices: torch.Tensor, n_vertices: int) -> torch.Tensor:
+def assemble_patches(patches: torch.Tensor, patch_vertices: torch.Tensor, n_vertices: int,
+                     counts: torch.Tensor | None = None) -> torch.Tensor:
     """``(B, nb, P, d)`` patch values → ``(B, n, d)`` mesh values, shared vertices averaged.
+
+    ``counts`` is :func:`patch_multiplicity` of the table, when the caller keeps it (it depends
+    on the connectivity only).
 
     Raises:
         ValueError: a vertex of the mesh lies in no patch (the table does not cover the mesh).
     """
     batch, _, _, dim = patches.shape
-    counts = patch_multiplicity(patch_vertices, n_vertices)
+    if counts is None:
+        counts = patch_multiplicity(patch_vertices, n_vertices)
     if bool((counts == 0).any()):
         raise ValueError(f"assemble_patches: {int((counts == 0).sum())} of {n_vertices} vertices lie in no patch")
     summed = patches.new_zeros(batch, n_vertices, dim)

@@ -197,35 +197,30 @@ class _Topology:
                 return q, (q, positions[q_slot], shared_dir, other_dir), other_side, shared
             return q, (q, positions[q_slot], other_dir, shared_dir), other_side, shared
 
-        current, exit_side, ccw = patch, side_j, 0
-        for _ in range(_MAX_FAN):
-            found = step(current, exit_side, True)
-            if found is None:
-                break
-            q, sector, exit_next, shared = found
-            if q == patch:
-                if shared == side_i:
-                    return _Fan(sectors, True, ccw, ccw)
-                break
-            if q in seen:
-                break
-            ccw += 1
-            sectors[ccw] = sector
-            seen.add(q)
-            current, exit_side = q, exit_next
-        current, exit_side, cw = patch, side_i, 0
-        for _ in range(_MAX_FAN):
-            found = step(current, exit_side, False)
-            if found is None:
-                break
-            q, sector, exit_next, _ = found
-            if q in seen:
-                break
-            cw += 1
-            sectors[-cw] = sector
-            seen.add(q)
-            current, exit_side = q, exit_next
-        return _Fan(sectors, False, ccw, cw)
+        def walk(exit_side: int, counter_clockwise: bool) -> tuple[list, bool]:
+            """Sectors met walking around the vertex from ``patch``; True when the fan closed."""
+            found_sectors, current = [], patch
+            for _ in range(_MAX_FAN):
+                found = step(current, exit_side, counter_clockwise)
+                if found is None:
+                    break
+                q, sector, exit_next, shared = found
+                if q == patch:
+                    return found_sectors, counter_clockwise and shared == side_i
+                if q in seen:
+                    break
+                found_sectors.append(sector)
+                seen.add(q)
+                current, exit_side = q, exit_next
+            return found_sectors, False
+
+        ccw_sectors, closed = walk(side_j, True)
+        sectors.update({k: sector for k, sector in enumerate(ccw_sectors, start=1)})
+        if closed:
+            return _Fan(sectors, True, len(ccw_sectors), len(ccw_sectors))
+        cw_sectors, _ = walk(side_i, False)
+        sectors.update({-k: sector for k, sector in enumerate(cw_sectors, start=1)})
+        return _Fan(sectors, False, len(ccw_sectors), len(cw_sectors))
 
 
 def _mesh_position(r: int, u: int, fan: _Fan) -> int | None:

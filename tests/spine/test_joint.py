@@ -232,3 +232,14 @@ def test_run_plan_of_an_out_of_distribution_table_names_both_sides():
         assert spec.run_dir == own[train].run_dir  # one training run, two evaluations
         assert spec.eval_dir.endswith(f"/on_{test}") and spec.prepared_sr.endswith(f"prepare_sr/{test}")
         assert spec.evaluate_hash != own[train].evaluate_hash
+
+
+def test_syn_is_one_valid_level_4_patch():
+    from meshae.datasets.syn import make_syn, triangle_grid
+    from meshae.remesh.collection import native_semiregular, patch_table_of_grid
+    from meshae.remesh.subdivide import check_semiregular
+
+    syn = make_syn(n_grid=3)[0]
+    item = native_semiregular(syn, patch_table_of_grid(triangle_grid()[0], 4), 4)
+    assert check_semiregular(item.hierarchy) == [] and item.hierarchy.patch_vertices.shape == (1, 153)
+    np.testing.assert_array_equal(item.to_irregular(syn.vertices), syn.vertices)  # identity maps

@@ -63,19 +63,6 @@ def triangle_grid(subdivisions: int = SYN_SUBDIVISIONS) -> tuple[np.ndarray, np.
     return bary, np.concatenate([up, down]).astype(np.int64)
 
 
-def syn_patch_table(subdivisions: int = SYN_SUBDIVISIONS) -> np.ndarray:
-    """``(1, P)`` SR patch table of the SYN triangle: the vertex of every grid point ``(i, j)`` in
-    the order of :mod:`meshae.remesh.subdivide` (barycentric ``(1 - (i+j)/N, i/N, j/N)``, row-major
-    in ``i``), which matches :func:`triangle_grid`'s barycentric coordinates ``(N - i - j, i, j) / N``."""
-    bary, _ = triangle_grid(subdivisions)
-    n = subdivisions
-    i, j = np.rint(bary[:, 1] * n).astype(np.int64), np.rint(bary[:, 2] * n).astype(np.int64)
-    local = i * (n + 1) - (i * (i - 1)) // 2 + j
-    table = np.empty(len(bary), dtype=np.int64)
-    table[local] = np.arange(len(bary))
-    return table[None]
-
-
 TRIANGLE_CORNERS = np.array([[0.0, 0.0], [1.0, 0.0], [0.5, np.sqrt(3.0) / 2.0]])
 
 

@@ -30,11 +30,11 @@ import numpy as np
 from meshae.datasets.contract import MeshSequence, load_sequence, save_sequence
 from meshae.errors import MeshDataError
 from meshae.remesh.parametrize import BarycentricMap, Parametrization
-from meshae.remesh.subdivide import SemiRegularMesh, grid_faces
+from meshae.remesh.subdivide import SemiRegularMesh, grid_faces, grid_index
 from meshae.utils.atomic import atomic_path, atomic_write_text
 
 __all__ = [
-    "SemiRegularSequence", "semiregular_sequence", "native_semiregular", "identity_map",
+    "SemiRegularSequence", "semiregular_sequence", "native_semiregular", "identity_map", "patch_table_of_grid",
     "save_sr_collection", "load_sr_collection", "prepare_sr_collection",
 ]
 
@@ -109,6 +109,20 @@ def identity_map(faces: np.ndarray, n_vertices: int) -> BarycentricMap:
     return BarycentricMap(corner_of // 3, barycentric, faces, n_vertices)
 
 
+def patch_table_of_grid(barycentric: np.ndarray, level: int) -> np.ndarray:
+    """``(1, P)`` patch table of a mesh that is one regular triangle grid of level ``level`` (SYN,
+    §7.1.4), from its vertices' barycentric coordinates ``(n, 3)`` on the triangle's corners:
+    the vertex at grid point ``(i, j)`` (barycentric ``(1 - (i+j)/N, i/N, j/N)``) in the order of
+    :mod:`meshae.remesh.subdivide`."""
+    side = 2**level
+    i, j = (np.rint(np.asarray(barycentric)[:, k] * side).astype(np.int64) for k in (1, 2))
+    table = np.full((side + 1) * (side + 2) // 2, -1, dtype=np.int64)
+    table[grid_index(i, j, side)] = np.arange(len(i))
+    if (table < 0).any() or len(i) != len(table):
+        raise MeshDataError(f"{len(i)} barycentric points are not the {len(table)} points of a level-{level} grid")
+    return table[None]
+
+
 def native_semiregular(sequence: MeshSequence, patch_vertices: np.ndarray, level: int) -> SemiRegularSequence:
     """A sequence that is semi-regular already (SYN, §7.1.4) with its patch table; identity maps.
 
@@ -119,7 +133,7 @@ def native_semiregular(sequence: MeshSequence, patch_vertices: np.ndarray, level
     side = 2**level
     if patch_vertices.ndim != 2 or patch_vertices.shape[1] != (side + 1) * (side + 2) // 2:
         raise MeshDataError(f"patch table of shape {patch_vertices.shape} does not fit level {level}", sequence.name)
-    corners = patch_vertices[:, [0, side * (side + 1) - (side * (side - 1)) // 2, side]]  # (0,0), (N,0), (0,N)
+    corners = patch_vertices[:, [grid_index(0, 0, side), grid_index(side, 0, side), grid_index(0, side, side)]]
     template = np.asarray(sequence.vertices[0], dtype=np.float64)
     vertex_level = np.full(sequence.n_vertices, level, dtype=np.int64)
     vertex_level[np.unique(corners)] = 0

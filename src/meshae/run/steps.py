@@ -147,10 +147,12 @@ def prepare_sr_step(cfg: DictConfig, remeshings: Mapping[str, str | Path] | None
 def _native_patch_tables(cfg: DictConfig, sequences) -> dict:
     if cfg.dataset.loader not in ("syn",):
         raise ConfigError(f"dataset.semiregular=native is known for the SYN loader only, not {cfg.dataset.loader!r}")
-    from meshae.datasets.syn import SYN_SUBDIVISIONS, syn_patch_table
+    from meshae.datasets.syn import SYN_SUBDIVISIONS, triangle_grid
+    from meshae.remesh.collection import patch_table_of_grid
 
     level = int(round(math.log2(SYN_SUBDIVISIONS)))
-    return {sequence.name: (syn_patch_table(), level) for sequence in sequences}
+    table = patch_table_of_grid(triangle_grid(SYN_SUBDIVISIONS)[0], level)
+    return {sequence.name: (table, level) for sequence in sequences}
 
 
 def _remeshing_path(cfg: DictConfig, name: str) -> Path:

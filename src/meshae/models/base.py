@@ -176,11 +176,17 @@ class MeshAutoencoder(nn.Module):
         inputs, _ = self.normalize(vertices, key)
         return self.encode(inputs, key)
 
-    def forward(self, vertices: torch.Tensor, key: str | None = None) -> torch.Tensor:
-        """Reconstruction ``de(en(V))`` of eq. (3.9), in the frame ``vertices`` were given in."""
+    def autoencode(self, vertices: torch.Tensor, key: str | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+        """``(de(en(V)), en(V))``: the reconstruction in the frame ``vertices`` were given in, and
+        the hidden representation it came from."""
         self.check_input(vertices, key)
         inputs, state = self.normalize(vertices, key)
-        return self.denormalize(self.decode(self.encode(inputs, key), key), state, key)
+        latent = self.encode(inputs, key)
+        return self.denormalize(self.decode(latent, key), state, key), latent
+
+    def forward(self, vertices: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        """Reconstruction ``de(en(V))`` of eq. (3.9), in the frame ``vertices`` were given in."""
+        return self.autoencode(vertices, key)[0]
 
     def loss(self, vertices: torch.Tensor, reconstruction: torch.Tensor, key: str | None = None) -> torch.Tensor:
         """Training loss: the vertex-wise mean squared error d_V of eq. (2.3) — the mean over

@@ -274,9 +274,9 @@ def model_input_kind(cfg: DictConfig) -> str:
     return model_class(cfg.model.arch).input_kind
 
 
-def _cross_spec(own: RunSpec, cfg: DictConfig, test: str, needs_sr: bool, overrides: Sequence[str]) -> RunSpec:
-    """The evaluation of run ``own`` on dataset ``test`` (train here, test there, §8.2.2)."""
-    test_cfg = compose_config([f"dataset={test}", *overrides])
+def _cross_spec(own: RunSpec, cfg: DictConfig, test_cfg: DictConfig, needs_sr: bool) -> RunSpec:
+    """The evaluation of run ``own`` on the dataset of ``test_cfg`` (train here, test there, §8.2.2)."""
+    test = test_cfg.dataset.name
     if needs_sr and test_cfg.dataset.semiregular is None:
         raise ConfigError(f"table.test_on: dataset {test!r} has no SR collection for the SR model {own.model!r}")
     cfg.evaluate.dataset = test
@@ -321,6 +321,7 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
                 raise ConfigError(f"model {model!r} takes semi-regular meshes, but dataset {dataset!r} has no SR "
                                   "collection (dataset.semiregular is null)")
             seeds = list(base.table.seeds)[:1] if cfg.model.seed_independent else list(base.table.seeds)
+            test_cfgs = [compose_config([f"dataset={test}", *overrides]) for test in base.table.test_on.get(dataset, [])]
             for seed in seeds:
                 cfg.train.seed = int(seed)
                 own = RunSpec(
@@ -331,5 +332,5 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
                     real_data=bool(cfg.dataset.real_data),
                 )
                 specs.append(own)
-                specs += [_cross_spec(own, cfg, test, needs_sr, overrides) for test in base.table.test_on.get(dataset, [])]
+                specs += [_cross_spec(own, cfg, test_cfg, needs_sr) for test_cfg in test_cfgs]
     return specs

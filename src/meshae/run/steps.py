@@ -250,7 +250,7 @@ def evaluate_step(cfg: DictConfig) -> Path:
     import numpy as np
     import torch
 
-    from meshae.studies.reconstruction import per_shape_errors, summarize, test_embeddings
+    from meshae.studies.reconstruction import per_shape_errors, summarize
     from meshae.training.bundle import load_model_bundle
     from meshae.training.loop import resolve_device
 
@@ -268,8 +268,9 @@ def evaluate_step(cfg: DictConfig) -> Path:
     members = load_members(test_cfg, kind)
     dataset = test_cfg.dataset
     shape_key = list(dataset.shape_key) if dataset.shape_key else None
+    embeddings: dict = {}
     per_shape = per_shape_errors(models, members, shape_key=shape_key, device=str(device),
-                                 batch_size=cfg.model.eval_batch_size)
+                                 batch_size=cfg.model.eval_batch_size, embeddings=embeddings)
     if dataset.report_by == "sequence":
         columns = dict(dataset.report_columns)
         per_shape["column"] = [columns.get(name, name) + suffix for name in per_shape["sequence"]]
@@ -279,7 +280,7 @@ def evaluate_step(cfg: DictConfig) -> Path:
         groups = summarize(per_shape, dataset=dataset.name + suffix)
     csv_path = eval_dir / "per_shape.csv"
     atomic_write_text(csv_path, per_shape.to_csv(index=False))
-    embeddings_path = _save_embeddings(eval_dir / "embeddings.npz", test_embeddings(models, members, device=str(device)))
+    embeddings_path = _save_embeddings(eval_dir / "embeddings.npz", embeddings)
     summary = {"table": cfg.table.name, "dataset": cfg.dataset.name, "test_dataset": dataset.name, "model": cfg.model.name,
                "seed": int(cfg.train.seed), "config_hash": fingerprint, "evaluate_hash": config_hash(cfg, "evaluate"),
                "groups": groups, "code_version": code_version(),

@@ -47,7 +47,6 @@ __all__ = [
     "fit_models",
     "reconstruct",
     "reconstruct_irregular",
-    "test_embeddings",
     "per_shape_errors",
     "summarize",
 ]
@@ -217,49 +216,34 @@ def _train_one(model, unit: str, frames, members, settings, checkpoint_dir, fing
 
 @torch.no_grad()
 def reconstruct(model: MeshAutoencoder, vertices: np.ndarray, batch_size: int = 64, device: str = "auto",
-                key: str | None = None) -> np.ndarray:
-    """``de(en(V))`` for frames ``(T, n, 3)`` of connectivity ``key``, batched, as float64 numpy."""
+                key: str | None = None, embeddings: list | None = None) -> np.ndarray:
+    """``de(en(V))`` for frames ``(T, n, 3)`` of connectivity ``key``, batched, as float64 numpy;
+    the hidden representations ``en(V)`` are appended to ``embeddings`` when a list is given."""
     target = resolve_device(device)
     model.to(target).eval()
     outputs = []
     for start in range(0, vertices.shape[0], batch_size):
         batch = torch.as_tensor(np.asarray(vertices[start : start + batch_size]), dtype=torch.float32, device=target)
-        outputs.append(model(batch, key).double().cpu().numpy())
+        reconstruction, latent = model.autoencode(batch, key)
+        outputs.append(reconstruction.double().cpu().numpy())
+        if embeddings is not None:
+            embeddings.append(latent.double().cpu().numpy())
     if not outputs:
         return np.zeros((0, *vertices.shape[1:]))
     return np.concatenate(outputs)
 
 
 def reconstruct_irregular(model: MeshAutoencoder, member: CollectionMember, split: str = "test",
-                          batch_size: int = 64, device: str = "auto") -> np.ndarray:
+                          batch_size: int = 64, device: str = "auto", embeddings: list | None = None) -> np.ndarray:
     """Reconstructions of a member's ``split`` frames on its *irregular* mesh (§8.2): SR models
     reconstruct the SR frames and the result is carried back with the SR→IR parametrization.
     A joint model learns a connectivity it does not know yet (mesh only) first."""
     kind = model.input_kind
     if not model.per_connectivity and member.name not in model.connectivities:
         model.add_connectivity(member.connectivity(kind))
-    outputs = reconstruct(model, member.inputs(kind, split), batch_size=batch_size, device=device, key=member.name)
+    outputs = reconstruct(model, member.inputs(kind, split), batch_size=batch_size, device=device, key=member.name,
+                          embeddings=embeddings)
     return member.to_irregular(outputs, kind)
-
-
-@torch.no_grad()
-def test_embeddings(models: TrainedModels, members: Sequence[CollectionMember], split: str = "test",
-                    device: str = "auto") -> dict[str, np.ndarray]:
-    """The hidden representation ``en(V)`` (eq. 3.9) of every ``split`` frame of every member,
-    ``{sequence: (T', hr)}`` — for a patch model the concatenated patch embeddings (§5.2.4), in
-    patch order. Members without a model (test-only, per-connectivity) are left out."""
-    target = resolve_device(device)
-    embeddings = {}
-    for member in as_members(members):
-        if models.joint is None and member.name not in models.per_sequence:
-            continue
-        model = models.model_for(member.name).to(target).eval()
-        if not model.per_connectivity and member.name not in model.connectivities:
-            model.add_connectivity(member.connectivity(model.input_kind))
-        frames = torch.as_tensor(member.inputs(model.input_kind, split), dtype=torch.float32, device=target)
-        if len(frames):
-            embeddings[member.name] = model.embed(frames, member.name).double().cpu().numpy()
-    return embeddings
 
 
 def per_shape_errors(
@@ -269,6 +253,7 @@ def per_shape_errors(
     shape_key: Sequence[str] | None = None,
     device: str = "auto",
     batch_size: int = 64,
+    embeddings: dict[str, np.ndarray] | None = None,
 ) -> pd.DataFrame:
     """RecErr, eq. (8.1), of every ``split`` frame of every member on its irregular mesh, one row per shape.
 
@@ -277,6 +262,10 @@ def per_shape_errors(
     ``shape_key`` (attribute names, e.g. ``["simulation", "timestep"]``) the frames of different
     sequences that share those attribute values form one shape: their errors are summed (the
     sum of eq. (8.1) runs over all of the shape's vertices).
+
+    ``embeddings``, when a dict is given, receives the hidden representation of every evaluated
+    frame, ``{sequence: (T', hr)}`` (for a patch model the concatenated patch codes, §5.2.4),
+    from the same forward pass.
     """
     if not isinstance(models, TrainedModels):
         models = TrainedModels(per_sequence=dict(models))
@@ -289,7 +278,10 @@ def per_shape_errors(
             continue  # a per-connectivity model cannot reconstruct a connectivity it never saw
         model = models.model_for(member.name)
         truth = member.sequence.vertices[indices].astype(np.float64)
-        errors = reconstruction_error(truth, reconstruct_irregular(model, member, split, batch_size, device))
+        latents: list[np.ndarray] = []
+        errors = reconstruction_error(truth, reconstruct_irregular(model, member, split, batch_size, device, latents))
+        if embeddings is not None:
+            embeddings[member.name] = np.concatenate(latents)
         frame = {
             "sequence": member.name, "connectivity": f"{member.name} ({member.sequence.n_vertices} V)",
             "model_input": model.input_kind, "test_only": member.test_only,

@@ -6,7 +6,12 @@ rule evaluate:
         unpack(evaluate_inputs),
     output:
         summary=f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/summary.json",
-        per_shape=f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/per_shape.csv",
+        per_shape=report(
+            f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/per_shape.csv",
+            category="RecErr per test shape",
+            subcategory="{table}",
+            labels={"dataset": "{dataset}", "model": "{model}", "seed": "{seed}"},
+        ),
     params:
         config_hash=lambda wildcards: run_spec(wildcards).evaluate_hash,
     log:
@@ -27,7 +32,12 @@ rule evaluate_on:
         unpack(evaluate_inputs),
     output:
         summary=f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/on_{{test}}/summary.json",
-        per_shape=f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/on_{{test}}/per_shape.csv",
+        per_shape=report(
+            f"{RESULTS}/evaluate/{{table}}/{{dataset}}/{{model}}/seed{{seed}}/on_{{test}}/per_shape.csv",
+            category="RecErr per test shape",
+            subcategory="{table}",
+            labels={"dataset": "{dataset} on {test}", "model": "{model}", "seed": "{seed}"},
+        ),
     wildcard_constraints:
         test="[A-Za-z0-9_]+",
     params:

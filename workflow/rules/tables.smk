@@ -5,8 +5,8 @@ rule table:
     input:
         lambda wildcards: [f"{spec.eval_dir}/summary.json" for spec in run_plan(wildcards.table)],
     output:
-        md=f"{RESULTS}/tables/{{table}}.md",
-        csv=f"{RESULTS}/tables/{{table}}.csv",
+        md=report(f"{RESULTS}/tables/{{table}}.md", category="Tables", labels={"table": "{table}", "format": "markdown"}),
+        csv=report(f"{RESULTS}/tables/{{table}}.csv", category="Tables", labels={"table": "{table}", "format": "csv"}),
     wildcard_constraints:
         table=RECONSTRUCTION_TABLE,
     params:

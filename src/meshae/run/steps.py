@@ -9,9 +9,12 @@ the console scripts (:mod:`meshae.cli`) are thin wrappers around them::
     <results>/train/<dataset>/<model>/seed<k>-<hash>/model.pt          (train: model bundle; one run
                                                   .../config.yaml      shared by every table with the
                                                   .../run.json         same train config hash)
+                                                  .../figures/loss_curve.png
                                                   .../resume/          (checkpoints while running)
     <results>/evaluate/<table>/<dataset>/<model>/seed<k>/per_shape.csv (RecErr per test shape)
                                                      .../summary.json  (mean/std/median per column)
+                                                     .../figures/error_map_<seq>.png (median and
+                                                          worst test shape of each connectivity)
     <results>/tables/<table>.csv, <table>.md                           (table)
     <results>/mlflow.db, <results>/mlartifacts/                        (MLflow store)
 """
@@ -168,7 +171,8 @@ def _remeshing_path(cfg: DictConfig, name: str) -> Path:
 def train_step(cfg: DictConfig) -> Path:
     """Fit ``cfg.model`` on the training split of the prepared dataset; log the run to MLflow.
 
-    Writes ``model.pt``, ``config.yaml`` and ``run.json`` into the run directory
+    Writes ``model.pt``, ``config.yaml``, ``run.json`` and the loss curve
+    ``figures/loss_curve.png`` (also an MLflow artifact) into the run directory
     (:func:`meshae.run.config.run_dir_of`). An interrupted
     run with the same config resumes from ``run_dir/resume`` (and continues its MLflow run).
     """
@@ -221,6 +225,9 @@ def train_step(cfg: DictConfig) -> Path:
     final["train_seconds"] = seconds
     final["parameters"] = models.n_parameters  # a joint model counted once
     tracker.log_metrics(final, step=settings.epochs)
+    loss_curve = _write_figure(run_dir / "figures" / "loss_curve.png", lambda: _loss_curve(cfg, histories))
+    if loss_curve is not None:
+        tracker.log_artifact(loss_curve, "figures")
     if cfg.tracking.log_checkpoint:
         tracker.log_artifact(bundle)
     tracker.log_artifact(config_path)
@@ -241,8 +248,9 @@ def evaluate_step(cfg: DictConfig) -> Path:
     """Reconstruct the test split, RecErr (eq. (8.1)) per shape and its summary (§8.2).
 
     Writes ``per_shape.csv``, ``embeddings.npz`` (the hidden representation of every test frame,
-    per sequence) and ``summary.json`` into ``paths.eval_dir`` and logs the summary metrics and
-    the files to the training run in MLflow. With ``evaluate.dataset`` set (train
+    per sequence), ``summary.json`` and ``figures/error_map_<sequence>.png`` (median and worst test
+    shape of each connectivity, :func:`_error_maps`) into ``paths.eval_dir`` and logs the summary
+    metrics and the files to the training run in MLflow. With ``evaluate.dataset`` set (train
     here, test there, Table 8.7) the run is evaluated on that dataset's test split instead, in
     ``<eval_dir>/on_<dataset>``, its columns named ``<column>_from_<training dataset>``.
     """
@@ -280,6 +288,7 @@ def evaluate_step(cfg: DictConfig) -> Path:
         groups = summarize(per_shape, dataset=dataset.name + suffix)
     csv_path = eval_dir / "per_shape.csv"
     atomic_write_text(csv_path, per_shape.to_csv(index=False))
+    figures = _error_maps(cfg, dataset, models, members, per_shape, eval_dir / "figures", str(device))
     embeddings_path = _save_embeddings(eval_dir / "embeddings.npz", embeddings)
     summary = {"table": cfg.table.name, "dataset": cfg.dataset.name, "test_dataset": dataset.name, "model": cfg.model.name,
                "seed": int(cfg.train.seed), "config_hash": fingerprint, "evaluate_hash": config_hash(cfg, "evaluate"),
@@ -300,10 +309,87 @@ def evaluate_step(cfg: DictConfig) -> Path:
         tracker.log_artifact(csv_path, "evaluation")
         tracker.log_artifact(embeddings_path, "evaluation")
         tracker.log_artifact(out, "evaluation")
+        for figure in figures:  # evaluated on another dataset: beside the run's own figures
+            tracker.log_artifact(figure, "figures" + (f"/on_{dataset.name}" if suffix else ""))
         tracker.end()
     log.info("evaluated %s on %s (seed %d): %s", cfg.model.name, cfg.dataset.name, cfg.train.seed,
              {k: round(v["mean"], 6) for k, v in groups.items()})
     return out
+
+
+def _write_figure(path: Path, make) -> Path | None:
+    """Save the figure ``make()`` returns as PNG at ``path`` (atomically), or log why not and
+    return None: a figure is a view of results already written, and a plotting failure must not
+    cost the run whose numbers it shows."""
+    try:
+        from meshae.viz.figures import save_figure
+
+        return save_figure(make(), path)
+    except Exception:  # noqa: BLE001 - any failure of a figure is reported, and the step goes on
+        log.exception("could not draw %s", path)
+        return None
+
+
+def _loss_curve(cfg: DictConfig, histories: Mapping[str, Sequence[Mapping[str, float]]]):
+    from meshae.viz.figures import loss_curve_figure
+
+    return loss_curve_figure(histories, title=f"{cfg.model.name} on {cfg.dataset.name}, seed {cfg.train.seed}")
+
+
+def _error_maps(cfg: DictConfig, dataset, models, members, per_shape, out_dir: Path, device: str) -> list[Path]:
+    """``<out_dir>/error_map_<sequence>.png`` per evaluated connectivity: ground truth,
+    reconstruction and per-vertex error of its median and its worst test shape (by RecErr).
+
+    Only those two frames are reconstructed again (the evaluation's pass keeps no
+    reconstructions). Shapes joined across sequences (``dataset.shape_key``) have no single
+    mesh to draw and get no error map.
+    """
+    import numpy as np
+
+    from meshae.viz.figures import error_map_figure, median_and_worst
+    from meshae.viz.render import camera_for
+
+    if "frame" not in per_shape.columns:
+        log.info("no error maps: shapes are joined across sequences (dataset.shape_key)")
+        return []
+    by_name = {member.name: member for member in members}
+    camera = camera_for(dataset.loader)  # ``dataset``: the evaluated one (cfg.evaluate.dataset or the run's)
+    written = []
+    picks = median_and_worst(per_shape, by="sequence")
+    for name, chosen in picks.groupby("sequence", sort=False):
+        member = by_name[name]
+        frames = chosen["frame"].to_numpy(dtype=np.int64)
+        truths = member.sequence.vertices[frames].astype(np.float64)
+
+        def make(member=member, chosen=chosen, frames=frames, truths=truths):
+            reconstructions = _reconstruct_frames(models.model_for(member.name), member, frames,
+                                                  device, cfg.model.eval_batch_size)
+            labels = [f"{pick}: {label}" for pick, label in zip(chosen["pick"], chosen["frame_label"])]
+            title = (f"{cfg.model.name} (seed {cfg.train.seed}) on {dataset.name}: "
+                     f"{chosen['connectivity'].iloc[0]}, median and worst test shape")
+            return error_map_figure(list(truths), list(reconstructions), member.sequence.faces, camera=camera,
+                                    labels=labels, title=title)
+
+        path = _write_figure(out_dir / f"error_map_{name}.png", make)
+        if path is not None:
+            written.append(path)
+    return written
+
+
+def _reconstruct_frames(model, member, frames, device: str, batch_size: int):
+    """Reconstructions of the member's frames ``frames`` on its irregular mesh (what
+    :func:`meshae.studies.reconstruction.reconstruct_irregular` gives for a whole split)."""
+    import numpy as np
+
+    from meshae.studies.reconstruction import reconstruct
+
+    irregular = member.sequence.vertices[frames]
+    if model.input_kind == "irregular":
+        inputs = irregular
+    else:
+        inputs = member.semiregular.from_irregular(irregular.astype(np.float64)).astype(np.float32)
+    outputs = reconstruct(model, inputs, batch_size=batch_size, device=device, key=member.name)
+    return member.to_irregular(outputs, model.input_kind)
 
 
 def _save_embeddings(path: Path, embeddings: Mapping[str, Any]) -> Path:

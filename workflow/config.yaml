@@ -26,3 +26,4 @@ threads:
 # reconstruction `table` rule leaves them alone and `thesis` builds them when the file exists.
 external_tables:
   table_7_1: remesh.smk
+  table_9_5: timeseries.smk

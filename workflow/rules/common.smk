@@ -25,9 +25,7 @@ def run_index():
     from meshae.run.config import ConfigError
 
     index = {}
-    for table in EXPERIMENTS:
-        if table in config["external_tables"]:
-            continue
+    for table in EXPERIMENTS:  # external tables too: Table 9.5's study trains through the train rule
         try:
             specs = run_plan(table)
         except ConfigError:  # config["overrides"] may fit some experiments only (a SYN parameter)
@@ -154,3 +152,31 @@ def remesh_table_notes(wildcards):
     from meshae.run.remesh_jobs import remesh_table
 
     return remesh_table(config["overrides"])["notes"]
+
+
+# Time-series study (rules/timeseries.smk).
+
+
+def timeseries_run(wildcards):
+    """The RunSpec of a time-series job (by its run key, or by table and seed)."""
+    for spec in run_plan(wildcards.table):
+        if (spec.dataset, spec.model) == (wildcards.dataset, wildcards.model) and spec.test_dataset is None:
+            if str(spec.seed) == wildcards.get("seed", str(spec.seed)):
+                return spec
+    raise ValueError(f"{wildcards.dataset}/{wildcards.model} is not a run of table {wildcards.table}")
+
+
+def timeseries_hash(wildcards):
+    from meshae.run.config import compose_config
+    from meshae.run.timeseries_jobs import timeseries_hash as digest
+
+    spec = timeseries_run(wildcards)
+    return digest(compose_config([*spec.overrides, f"paths.results={RESULTS}", *config["overrides"]]))
+
+
+def timeseries_predictions(table):
+    return [
+        f"{RESULTS}/timeseries/{table}/{spec.dataset}/{spec.model}/seed{spec.seed}/chosen.json"
+        for spec in run_plan(table)
+        if spec.test_dataset is None
+    ]

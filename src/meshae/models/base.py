@@ -184,6 +184,32 @@ class MeshAutoencoder(nn.Module):
         latent = self.encode(inputs, key)
         return self.denormalize(self.decode(latent, key), state, key), latent
 
+    def features(self, vertices: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        """The state of each shape in the embedding space, ``(B, U, D)``: the hidden representation
+        per unit (one unit for a global code; one per patch for a patch model) followed by what
+        decoding needs besides it (the normalization state, e.g. the patch centres of §8.4).
+        The time-series study of §9.2 evolves these; :meth:`decode_features` inverts them, so
+        ``decode_features(features(V)) == de(en(V))``."""
+        self.check_input(vertices, key)
+        inputs, state = self.normalize(vertices, key)
+        return self.pack_features(self.encode(inputs, key), state, key)
+
+    def decode_features(self, features: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        """Meshes ``(B, n, 3)`` in the tables' frame from features ``(B, U, D)`` (:meth:`features`)."""
+        latent, state = self.unpack_features(features, key)
+        return self.denormalize(self.decode(latent, key), state, key)
+
+    def pack_features(self, latent: torch.Tensor, state: Any, key: str | None = None) -> torch.Tensor:
+        """Hook: latent ``(B, hr)`` and normalization state → ``(B, U, D)``; default one unit and
+        no state (a model with a normalization state overrides this and :meth:`unpack_features`)."""
+        if state is not None:
+            raise NotImplementedError(f"{type(self).__name__} has a normalization state but no pack_features")
+        return latent.reshape(latent.shape[0], 1, -1)
+
+    def unpack_features(self, features: torch.Tensor, key: str | None = None) -> tuple[torch.Tensor, Any]:
+        """Hook: the inverse of :meth:`pack_features`."""
+        return features.reshape(features.shape[0], -1), None
+
     def forward(self, vertices: torch.Tensor, key: str | None = None) -> torch.Tensor:
         """Reconstruction ``de(en(V))`` of eq. (3.9), in the frame ``vertices`` were given in."""
         return self.autoencode(vertices, key)[0]
@@ -202,6 +228,15 @@ class MeshAutoencoder(nn.Module):
         """The loss of one training batch of connectivity ``key`` (augmentation included)."""
         batch = self.augment(vertices, key)
         return self.loss(batch, self(batch, key), key)
+
+    def frames_per_batch(self, key: str, batch_size: int) -> int:
+        """Hook: frames of connectivity ``key`` in one training batch (default ``train.batch_size``;
+        patch models count patches instead, :class:`meshae.models.patch_pca.PatchModel`)."""
+        return int(batch_size)
+
+    def passes_per_epoch(self) -> int:
+        """Hook: passes over the training frames per epoch (CoSMA: one per patch rotation)."""
+        return 1
 
     def setup(self, train: Mapping[str, torch.Tensor]) -> None:
         """Hook called once with all training frames ``{key: (T_k, n_k, 3)}`` before training."""

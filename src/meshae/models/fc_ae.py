@@ -82,6 +82,15 @@ class FullyConnectedAutoencoder(MeshAutoencoder):
         mean, std = state
         return output * std + mean
 
+    def pack_features(self, latent, state, key=None):
+        """One unit: the code, then the mesh's mean (3) and standard deviation (1)."""
+        mean, std = state
+        return torch.cat([latent, mean.reshape(-1, 3), std.reshape(-1, 1)], dim=-1).unsqueeze(1)
+
+    def unpack_features(self, features, key=None):
+        flat = features.reshape(features.shape[0], -1)
+        return flat[:, :-4], (flat[:, -4:-1].unsqueeze(1), flat[:, -1:].unsqueeze(1))
+
     def encode(self, inputs: torch.Tensor, key: str | None = None) -> torch.Tensor:
         return self.encoder(inputs.reshape(inputs.shape[0], -1))
 

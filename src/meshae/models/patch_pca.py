@@ -36,13 +36,18 @@ class PatchModel(MeshAutoencoder):
         latent_dim: ``hr_p``, code size per patch.
         level: SR refinement level of the patches (4 as the thesis's CoSMA; checked against
             every connectivity).
+        patches_per_batch: training batches of about this many patches (:meth:`frames_per_batch`);
+            None: ``train.batch_size`` frames.
     """
 
     per_connectivity = False
     input_kind = "semiregular"
 
-    def __init__(self, latent_dim: int, level: int = 4):
+    def __init__(self, latent_dim: int, level: int = 4, patches_per_batch: int | None = None):
         super().__init__(latent_dim)
+        if patches_per_batch is not None and patches_per_batch < 1:
+            raise ValueError(f"patches_per_batch must be positive or None, got {patches_per_batch}")
+        self.patches_per_batch = None if patches_per_batch is None else int(patches_per_batch)
         self.level = int(level)
         side = 2**self.level
         self.patch_size = (side + 1) * (side + 2) // 2
@@ -57,6 +62,15 @@ class PatchModel(MeshAutoencoder):
                              f"of level {info.level}")
         self._tables[info.key] = PatchTables(info.patch_vertices, info.n_vertices)
 
+    def frames_per_batch(self, key: str, batch_size: int) -> int:
+        """With ``patches_per_batch`` set, as many frames as hold about that many patches (at
+        least one): a batch of the authors' CoSMA is 100 patches of any shapes, and a frame of a
+        large connectivity holds hundreds of them."""
+        if self.patches_per_batch is None:
+            return int(batch_size)
+        n_patches = int(self._tables[self._key(key)].patches.shape[0])
+        return max(1, int(round(self.patches_per_batch / n_patches)))
+
     def _table(self, key: str, device: torch.device) -> "PatchTables":
         return self._tables[self._key(key)].to(device)
 
@@ -68,6 +82,15 @@ class PatchModel(MeshAutoencoder):
     def denormalize(self, output, state, key=None):
         tables = self._table(key, output.device)
         return assemble_patches(output + state, tables.patches, tables.n_vertices, counts=tables.multiplicity)
+
+    def pack_features(self, latent, state, key=None):
+        """Per patch: its code ``hr_p`` and its centre (3), ``(B, nb, hr_p + 3)``."""
+        codes = latent.reshape(latent.shape[0], -1, self.latent_dim)
+        return torch.cat([codes, state.reshape(codes.shape[0], codes.shape[1], 3)], dim=-1)
+
+    def unpack_features(self, features, key=None):
+        codes, centres = features[..., : self.latent_dim], features[..., self.latent_dim :]
+        return codes.reshape(features.shape[0], -1), centres.unsqueeze(2)
 
 
 class PatchTables:

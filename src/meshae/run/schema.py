@@ -108,6 +108,7 @@ class CoSMASpatialConfig(ModelConfig):
     surface_aware: bool = True  # eq. (5.9); False: plain patch MSE (Table 8.11)
     rotation_augment: bool = True  # random 0/120/240 degree patch rotations (§8.1)
     hex_backend: str = "axial"  # axial | hexagdly | gather (same outputs)
+    patches_per_batch: Optional[int] = 100  # training batches of ~100 patches (the authors'); null: train.batch_size frames
 
 
 @dataclass
@@ -121,11 +122,38 @@ class CoSMASpectralConfig(ModelConfig):
     surface_aware: bool = True
     rotation_augment: bool = True
     cheb_backend: str = "auto"  # auto (sparse on CPU, dense on GPU) | dense | sparse | stencil | pyg (same outputs)
+    patches_per_batch: Optional[int] = 100  # training batches of ~100 patches (the authors'); null: train.batch_size frames
+
+
+@dataclass
+class CoMAConfig(ModelConfig):
+    """CoMA [RBSB18] (§4.2, §8.1, Table 8.1; meshae.models.baselines.coma.CoMA): Chebyshev
+    convolutions on a QEM sampling hierarchy of the connectivity's template, one model per connectivity."""
+
+    channels: List[int] = field(default_factory=lambda: [16, 16, 16, 32])  # encoder filters per level
+    K: int = 6  # Chebyshev polynomials per convolution
+    downsampling_factors: List[float] = field(default_factory=lambda: [4.0, 4.0, 4.0, 4.0])
+    backend: str = "sparse"  # sparse (batched L̂ products) | pyg (torch_geometric ChebConv): same outputs
+
+
+@dataclass
+class Neural3DMMConfig(ModelConfig):
+    """Neural3DMM [BBP+19] (§4.2, §8.1, Table 8.1; meshae.models.baselines.neural3dmm.Neural3DMM):
+    spiral convolutions on the same sampling hierarchy, one model per connectivity."""
+
+    encoder_channels: List[int] = field(default_factory=lambda: [16, 32, 64, 128])
+    decoder_channels: List[int] = field(default_factory=lambda: [128, 64, 32, 32, 16])  # FC output, then per level
+    downsampling_factors: List[float] = field(default_factory=lambda: [4.0, 4.0, 4.0, 4.0])
+    spiral_rings: List[int] = field(default_factory=lambda: [2, 2, 1, 1])  # the authors' step_sizes
+    dilation: List[int] = field(default_factory=lambda: [2, 2, 1, 1])
+    spiral_lengths: Optional[List[int]] = None  # None: int(mean + 2 std) of each level's spiral lengths (authors)
+    reference_vertex: int = 0  # template vertex the spirals are oriented by
 
 
 MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig, "patch_pca_schema": PatchPCAConfig,
                  "patch_fc_ae_schema": PatchFCAEConfig,
                  "cosma_spatial_schema": CoSMASpatialConfig, "cosma_spectral_schema": CoSMASpectralConfig,
+                 "coma_schema": CoMAConfig, "neural3dmm_schema": Neural3DMMConfig,
                  "generic_schema": GenericModelConfig}
 
 
@@ -169,6 +197,40 @@ class TableConfig:
 
 
 @dataclass
+class TimeseriesSearchConfig:
+    """The grid searched on the training simulations only (§9.2.2: the thesis reports the
+    values it chose beside its results)."""
+
+    rank: List[int] = field(default_factory=lambda: [5, 10, 20, 40, 80, 120])  # r_DMD (clipped to the data's rank)
+    tau: List[int] = field(default_factory=lambda: [1, 2, 3])
+    d: List[int] = field(default_factory=lambda: [2, 3, 4, 5])
+    hidden: List[int] = field(default_factory=lambda: [50, 100, 130])  # r_NN
+    validation_fraction: float = 0.3  # of the training simulations, held out to score a setting
+
+
+@dataclass
+class TimeseriesNNConfig:
+    epochs: int = 500  # full-batch Adam steps (the thesis gives no training settings for its NN)
+    lr: float = 3e-3
+    weight_decay: float = 0.0
+    seeds: List[int] = field(default_factory=lambda: [0, 1, 2])  # "mean and std of three training runs"
+
+
+@dataclass
+class TimeseriesConfig:
+    """Time-series prediction in a joint embedding (§9.2, Table 9.5): see meshae.studies.timeseries."""
+
+    n_steps: int = 29  # e: the first e time steps of every simulation
+    inputs: List[int] = field(default_factory=lambda: [10, 12])  # s: given steps
+    k: int = 3  # kNN
+    methods: List[str] = field(default_factory=lambda: ["knn", "dmd", "dmd_delay", "nn_delay"])
+    separate: List[str] = field(default_factory=lambda: ["dmd_delay"])  # one predictor per component too
+    search: TimeseriesSearchConfig = field(default_factory=TimeseriesSearchConfig)
+    nn: TimeseriesNNConfig = field(default_factory=TimeseriesNNConfig)
+    thesis_dataset: str = "truck"  # whose Table 9.5 values stand beside ours
+
+
+@dataclass
 class EvaluateConfig:
     dataset: Optional[str] = None  # evaluate the run on this dataset (conf/dataset/<name>) instead of its own
 
@@ -195,6 +257,7 @@ class Config:
     table: TableConfig = field(default_factory=TableConfig)
     evaluate: EvaluateConfig = field(default_factory=EvaluateConfig)
     paths: PathsConfig = field(default_factory=PathsConfig)
+    timeseries: TimeseriesConfig = field(default_factory=TimeseriesConfig)
     # Free-form groups of other stages (conf/remesh/ of the remeshing study): typed by their owners.
     remesh: Optional[Dict[str, Any]] = None
 

@@ -1,0 +1,5 @@
+"""Snakemake job of the time-series study, stage 'table' (see meshae.run.timeseries_jobs)."""
+
+from meshae.run.timeseries_jobs import run_timeseries_job
+
+run_timeseries_job(snakemake, "table")  # noqa: F821  (snakemake is injected by Snakemake)

@@ -16,6 +16,7 @@ kernel_sizes: [2, 1, 1, 2, 1]
 surface_aware: true
 rotation_augment: true
 hex_backend: axial  # one conv2d per layer; hexagdly / gather give the same outputs
+patches_per_batch: 100  # a batch = frames holding ~100 patches, as the authors' 100-patch batches
 train:  # the thesis's optimizer settings for this model (§8.1), whatever the experiment says
   lr: 1.0e-3
   epochs: 150

@@ -16,6 +16,7 @@ K: 6
 surface_aware: true
 rotation_augment: true
 cheb_backend: auto  # sparse on a CPU, dense on a GPU; all backends give the same outputs
+patches_per_batch: 100  # a batch = frames holding ~100 patches, as the authors' 100-patch batches
 train:  # the thesis's optimizer settings for this model (§8.1), whatever the experiment says
   lr: 1.0e-4
   epochs: 150

@@ -10,6 +10,7 @@ import trimesh
 
 from meshae.models import ConnectivityInfo, SpatialCoSMA, SpectralCoSMA, build_model
 from meshae.models.cosma import AugmentedBatch
+from meshae.models.patch_pca import PatchTables
 from meshae.patches import extract_patches
 from meshae.remesh.subdivide import subdivide
 from meshae.training import TrainSettings, train_model
@@ -263,3 +264,24 @@ def test_spectral_cosma_trains_on_a_remeshed_collection_and_reloads_without_its_
     for member in members:
         again = reconstruct(loaded.joint, member.inputs("semiregular", "test")[:2], device="cpu", key=member.name)
         np.testing.assert_allclose(again, before[member.name], atol=1e-5)
+
+
+def test_cosma_batches_count_patches_and_pass_once_per_rotation():
+    """The authors' batches are 100 patches and their epoch holds three rotated copies of every
+    patch: a frame of n patches gives round(100 / n) frames per batch, three passes per epoch."""
+    from meshae.models.base import ConnectivityInfo, build_model
+    from meshae.training.loop import epoch_batches
+
+    model = build_model("cosma_spectral", None, 10, patches_per_batch=100)
+    patches = np.arange(8 * 153).reshape(8, 153) % 400  # 8 patches of a level-4 grid
+    model.build_context = lambda info: model._tables.__setitem__(info.key, PatchTables(info.patch_vertices, 400))
+    model.add_connectivity(ConnectivityInfo("small", np.zeros((1, 3), dtype=np.int64), np.zeros((400, 3)),
+                                            patch_vertices=patches, level=4))
+    assert model.frames_per_batch("small", 16) == 12  # round(100 / 8)
+    assert model.passes_per_epoch() == 3
+    batches = epoch_batches({"small": 30}, {"small": 12}, seed=0, epoch=1, passes=3)
+    assert sorted(len(b) for _, b in batches) == [6, 6, 6, 12, 12, 12, 12, 12, 12]
+    counts = np.bincount(torch.cat([b for _, b in batches]).numpy(), minlength=30)
+    assert (counts == 3).all()
+    assert build_model("cosma_spectral", None, 10, rotation_augment=False).passes_per_epoch() == 1
+    assert build_model("cosma_spatial", None, 10, patches_per_batch=None).frames_per_batch("any", 16) == 16

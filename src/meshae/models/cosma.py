@@ -176,12 +176,16 @@ class CoSMA(PatchModel):
         padding: padding size ``PS`` (2).
         channels: the two hidden channel counts (16, 32).
         surface_aware: train with the surface-aware MSE of eq. (5.9); False: plain patch MSE.
-        rotation_augment: rotate each training patch by a random multiple of 120° (§8.1).
+        rotation_augment: rotate each training patch by a random multiple of 120° (§8.1); an
+            epoch then passes three times over the training frames, as the authors' epoch runs
+            over the three rotated copies of every patch (:meth:`passes_per_epoch`).
+        patches_per_batch: batches of about this many patches (the authors': 100), see
+            :meth:`PatchModel.frames_per_batch`; None: ``train.batch_size`` frames.
     """
 
     def __init__(self, latent_dim: int = 10, level: int = 4, padding: int = 2, channels: Sequence[int] = (16, 32),
-                 surface_aware: bool = True, rotation_augment: bool = True):
-        super().__init__(latent_dim, level)
+                 surface_aware: bool = True, rotation_augment: bool = True, patches_per_batch: int | None = None):
+        super().__init__(latent_dim, level, patches_per_batch)
         if level < 2:
             raise ValueError(f"{type(self).__name__} pools twice: refinement level must be at least 2, got {level}")
         channels = [int(c) for c in channels]
@@ -200,6 +204,9 @@ class CoSMA(PatchModel):
         self.register_buffer("patch_rotations", torch.as_tensor(np.stack([top.patch_rotation(t) for t in range(3)]),
                                                                 dtype=torch.long), persistent=False)
         self._contexts: dict[str, _Context] = {}
+
+    def passes_per_epoch(self) -> int:
+        return 3 if self.rotation_augment else 1
 
     # ----------------------------------------------------------------- context
 
@@ -294,8 +301,8 @@ class SpatialCoSMA(CoSMA):
 
     def __init__(self, latent_dim: int = 10, level: int = 4, padding: int = 2, channels: Sequence[int] = (16, 32),
                  kernel_sizes: Sequence[int] = (2, 1, 1, 2, 1), surface_aware: bool = True, rotation_augment: bool = True,
-                 hex_backend: str = DEFAULT_HEX_BACKEND):
-        super().__init__(latent_dim, level, padding, channels, surface_aware, rotation_augment)
+                 hex_backend: str = DEFAULT_HEX_BACKEND, patches_per_batch: int | None = None):
+        super().__init__(latent_dim, level, padding, channels, surface_aware, rotation_augment, patches_per_batch)
         kernel_sizes = [int(k) for k in kernel_sizes]
         if len(kernel_sizes) != 5:
             raise ValueError(f"SpatialCoSMA has five hexagonal convolutions: kernel_sizes needs five entries, got {kernel_sizes}")
@@ -351,8 +358,8 @@ class SpectralCoSMA(CoSMA):
 
     def __init__(self, latent_dim: int = 10, level: int = 4, padding: int = 2, channels: Sequence[int] = (16, 32),
                  K: int = 6, surface_aware: bool = True, rotation_augment: bool = True,
-                 cheb_backend: str = DEFAULT_CHEB_BACKEND):
-        super().__init__(latent_dim, level, padding, channels, surface_aware, rotation_augment)
+                 cheb_backend: str = DEFAULT_CHEB_BACKEND, patches_per_batch: int | None = None):
+        super().__init__(latent_dim, level, padding, channels, surface_aware, rotation_augment, patches_per_batch)
         self.K = int(K)
         g0, g1, g2 = self.hierarchy.grids
         c1, c2 = self.channels

@@ -138,20 +138,24 @@ def epoch_permutation(n_frames: int, seed: int, epoch: int) -> torch.Tensor:
     return torch.randperm(n_frames, generator=generator)
 
 
-def epoch_batches(sizes: Mapping[str, int], batch_size: int, seed: int, epoch: int) -> list[tuple[str, torch.Tensor]]:
+def epoch_batches(sizes: Mapping[str, int], batch_size: int | Mapping[str, int], seed: int, epoch: int,
+                  passes: int = 1) -> list[tuple[str, torch.Tensor]]:
     """The batches of one epoch over (connectivity, frame) pairs, a function of ``(seed, epoch)`` only.
 
     Frames of different connectivities have different vertex counts, so a batch holds frames
-    of one connectivity: each connectivity's frames are shuffled and cut into batches, and the
-    batches of all connectivities are shuffled together, so that a joint model sees the
-    connectivities interleaved. With one connectivity this is :func:`epoch_permutation` cut
-    into consecutive batches.
+    of one connectivity: each connectivity's frames are shuffled and cut into batches (of
+    ``batch_size`` frames, or ``batch_size[key]`` per connectivity), and the batches of all
+    connectivities are shuffled together, so that a joint model sees the connectivities
+    interleaved. With one connectivity and one pass this is :func:`epoch_permutation` cut into
+    consecutive batches. ``passes > 1`` runs over the frames that many times, each pass shuffled anew.
     """
     batches: list[tuple[str, torch.Tensor]] = []
     for index, (key, size) in enumerate(sizes.items()):
-        order = epoch_permutation(size, seed + 7919 * index, epoch)
-        batches += [(key, order[start : start + batch_size]) for start in range(0, size, batch_size)]
-    if len(sizes) > 1:
+        step = int(batch_size[key] if isinstance(batch_size, Mapping) else batch_size)
+        for rep in range(passes):
+            order = epoch_permutation(size, seed + 7919 * index + 1_000_033 * rep, epoch)
+            batches += [(key, order[start : start + step]) for start in range(0, size, step)]
+    if len(batches) > 1 and (len(sizes) > 1 or passes > 1):
         generator = torch.Generator().manual_seed(seed * 1_000_003 + epoch + 104_729)
         batches = [batches[i] for i in torch.randperm(len(batches), generator=generator).tolist()]
     return batches
@@ -269,11 +273,12 @@ def train_model(
             })
 
     sizes = {key: frames.shape[0] for key, frames in data.items()}
+    batch_sizes = {key: model.frames_per_batch(key, settings.batch_size) for key in sizes}
     bar = tqdm(range(start_epoch + 1, settings.epochs + 1), desc=description, disable=not settings.progress,
                initial=start_epoch, total=settings.epochs, leave=False)
     for epoch in bar:
-        metrics = _train_epoch(model, optimizer, data, epoch_batches(sizes, settings.batch_size, settings.seed, epoch),
-                               epoch, settings, description)
+        batches = epoch_batches(sizes, batch_sizes, settings.seed, epoch, passes=model.passes_per_epoch())
+        metrics = _train_epoch(model, optimizer, data, batches, epoch, settings, description)
         result.history.append(metrics)
         bar.set_postfix(loss=f"{metrics['train_loss']:.3g}")
         for callback in callbacks:

@@ -54,8 +54,8 @@ rule table_7_1_md:
     input:
         lambda wildcards: [f"{RESULTS}/remesh/errors/{dataset}/{shape}.json" for dataset, shape, _ in remesh_shapes()],
     output:
-        md=f"{RESULTS}/tables/table_7_1.md",
-        csv=f"{RESULTS}/tables/table_7_1.csv",
+        md=report(f"{RESULTS}/tables/table_7_1.md", category="Tables", labels={"table": "table_7_1", "format": "markdown"}),
+        csv=report(f"{RESULTS}/tables/table_7_1.csv", category="Tables", labels={"table": "table_7_1", "format": "csv"}),
     params:
         notes=remesh_table_notes,
     log:

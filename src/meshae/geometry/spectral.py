@@ -15,6 +15,8 @@ Results are cached on disk keyed by the content of (V, F) and the parameters
 
 from __future__ import annotations
 
+import logging
+import time
 from dataclasses import dataclass
 from typing import Any
 
@@ -34,6 +36,9 @@ SPECTRAL_CACHE_VERSION = 1
 CACHE_NAMESPACE = "spectral"
 DENSE_SIZE_LIMIT = 100  # up to this many vertices a dense generalized eigh (exact, any k)
 DEFAULT_RELATIVE_SHIFT = 1e-2  # shift = -1e-2 / (total mass): -0.01 on a unit-area mesh
+LOG_SIZE = 5000  # eigenproblems of at least this many vertices (seconds to minutes) are logged at INFO
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -91,6 +96,9 @@ def solve_generalized_eigenproblem(
         if shift >= 0:
             raise ValueError(f"the shift sigma must be negative (L is singular), got {shift}")
         start = np.random.default_rng(seed).standard_normal(n)  # fixed start: reproducible
+        level = logging.INFO if n >= LOG_SIZE else logging.DEBUG
+        log.log(level, "eigenbasis: %d eigenpairs of a %d-vertex Laplacian (eigsh, shift-invert) ...", k, n)
+        began = time.perf_counter()
         failure: Exception | None = None
         for attempt in range(4):
             try:
@@ -100,8 +108,10 @@ def solve_generalized_eigenproblem(
                 break
             except (spla.ArpackNoConvergence, spla.ArpackError, RuntimeError) as error:
                 failure = error
+                log.warning("eigenbasis: eigsh failed with shift %g (%s); moving the shift", shift * 10.0**attempt, error)
         else:
             raise MeshDataError(f"eigsh found no {k} eigenpairs (shift {shift:g}): {failure}")
+        log.log(level, "eigenbasis: %d eigenpairs of the %d-vertex Laplacian in %.1f s", k, n, time.perf_counter() - began)
     order = np.argsort(evals)
     evals, evecs = np.maximum(evals[order], 0.0), evecs[:, order]
     return evals, _m_orthonormalize(evecs, mass)

@@ -29,6 +29,7 @@ from meshae.geometry.metrics import sample_surface
 from meshae.geometry.topology import boundary_edges
 from meshae.remesh import losses as L
 from meshae.remesh import regularizers as R
+from meshae.remesh.progress import FitProgress  # progress-only
 from meshae.remesh.subdivide import SemiRegularMesh
 
 __all__ = ["FitConfig", "FitTarget", "FitResult", "fit_vertices", "fit_semiregular", "LOSSES"]
@@ -182,6 +183,7 @@ def _fit(vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: Fit
     best_smoothed, smoothed, since_best, nonfinite = np.inf, None, 0, 0
     stop_reason, step = "iterations", 0
     began = time.perf_counter()
+    progress = FitProgress(config.loss, len(vertices), config.iterations)  # progress-only
 
     def subset(points: torch.Tensor, n: int) -> tuple[torch.Tensor, np.ndarray]:
         index = rng.integers(0, points.shape[0], size=n)
@@ -197,6 +199,7 @@ def _fit(vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: Fit
         return nonfinite >= config.max_nonfinite
 
     for step in range(1, config.iterations + 1):
+        progress(step, history["total"])  # progress-only
         optimizer.zero_grad(set_to_none=True)
         current = start - offsets
         if not torch.isfinite(current).all():
@@ -233,6 +236,7 @@ def _fit(vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: Fit
             if since_best >= config.patience:
                 stop_reason = "plateau"
                 break
+    progress.done(len(history["total"]), stop_reason, history["total"])  # progress-only
     with torch.no_grad():
         fitted = (start - last_good if stop_reason == "non-finite loss" else start - offsets).cpu().numpy()
     return FitResult(

@@ -32,10 +32,11 @@ from typing import Any, Mapping, Sequence
 from omegaconf import DictConfig, OmegaConf
 
 from meshae.run.config import ConfigError, check_config, config_hash, eval_dir_of, flatten, run_dir_of, to_plain
-from meshae.run.tracking import Tracker, default_tracking_uri
+from meshae.run.tracking import NOTE_TAG, Tracker, default_tracking_uri, local_artifact_root, view_column
 from meshae.utils.atomic import atomic_write_text
 
-__all__ = ["train_settings", "prepare_step", "prepare_sr_step", "load_members", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths", "code_version", "model_kwargs"]
+__all__ = ["train_settings", "prepare_step", "prepare_sr_step", "load_members", "train_step", "evaluate_step", "table_step", "make_tracker", "summary_paths", "code_version", "model_kwargs",
+           "experiment_description", "scaled_suffix"]
 
 log = logging.getLogger(__name__)
 _MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent", "closed_form", "train")
@@ -77,10 +78,73 @@ def train_settings(resolved: Mapping[str, Any]):
 
 
 def make_tracker(cfg: DictConfig) -> Tracker:
-    """The MLflow tracker of ``cfg.tracking`` (default: SQLite under ``paths.results``)."""
+    """The MLflow tracker of ``cfg.tracking`` (default: SQLite under ``paths.results``, artifacts
+    in ``<results>/mlartifacts`` at relocatable locations), its experiment described by
+    :func:`experiment_description`."""
     uri = cfg.tracking.uri or default_tracking_uri(cfg.paths.results)
-    artifact_root = Path(cfg.paths.results) / "mlartifacts" if uri.startswith("sqlite:") else None
-    return Tracker(uri, cfg.tracking.experiment, artifact_root=artifact_root, enabled=cfg.tracking.enabled)
+    return Tracker(uri, cfg.tracking.experiment, artifact_root=local_artifact_root(uri), enabled=cfg.tracking.enabled,
+                   description=experiment_description(cfg))
+
+
+def scaled_suffix(scale: float) -> str:
+    """The metric-name suffix of a table's print scale: ``"_x100"`` for the SYN tables' x100, ``""`` for 1."""
+    return "" if float(scale) == 1.0 else f"_x{float(scale):g}"
+
+
+def _model_label(name: str) -> str:
+    from meshae.studies.tables import MODEL_LABELS
+
+    return MODEL_LABELS.get(name, name)
+
+
+def experiment_description(cfg: DictConfig) -> str:
+    """The MLflow experiment's description (Markdown): the table, what it reproduces, its runs,
+    the metric names to look at, its notes. :func:`table_step` appends the latest table."""
+    table = cfg.table
+    title = table.title or table.name
+    what = (f"reproduces Table {table.thesis_table} of S. Hahner's thesis (2024)" if table.thesis_table
+            else "no thesis table of its own")
+    suffix = scaled_suffix(table.scale)
+    if suffix:
+        metric = (f"`rec_err_mean{suffix}/<column>` = RecErr (eq. 8.1) x{float(table.scale):g}, as the table prints it "
+                  f"(unscaled: `rec_err_mean/<column>`)")
+    else:
+        metric = "`rec_err_mean/<column>` = RecErr (eq. 8.1), as the table prints it"
+    models = ", ".join(_model_label(name) for name in table.models) or "-"
+    lines = [
+        f"**{title}** — {what}.",
+        "",
+        f"Runs: one per model x dataset x seed — {models} on {', '.join(table.datasets) or '-'}; "
+        f"seeds {', '.join(str(seed) for seed in table.seeds) or '-'}. Run name `<model>-<dataset>-seed<k>`; "
+        "tags `model`, `dataset`, `seed`.",
+        f"Metrics: {metric}; `rec_err_median`, `rec_err_std` alike; training loss per epoch `train_loss[/<sequence>]`.",
+        "Artifacts of a run: `figures/` (loss curve, error maps), `evaluation/` (per-shape CSV, summary), "
+        "`config.yaml`, `model.pt`.",
+        f"Table: `tables/{table.name}.md` in the results folder (copied below once built).",
+    ]
+    notes = [str(note) for note in table.notes]
+    if notes:
+        lines += ["", *[f"- {note}" for note in notes]]
+    return "\n".join(lines)
+
+
+def _run_description(cfg: DictConfig, fingerprint: str) -> str:
+    table = cfg.table
+    thesis = f"Table {table.thesis_table}: " if table.thesis_table else ""
+    return "\n".join([
+        f"**{_model_label(cfg.model.name)} on {cfg.dataset.name}, seed {cfg.train.seed}** — trained for "
+        f"`{table.name}` ({thesis}{table.title or table.name}).",
+        "",
+        f"Train config hash `{fingerprint}`: every table with the same training settings evaluates this run.",
+        "Figures: `figures/loss_curve.png`; after evaluation `figures/error_map_<sequence>.png` (median and worst test shape).",
+        "",
+        "Evaluations:",
+    ])
+
+
+def _with_evaluation_line(note: str, key: str, line: str) -> str:
+    """``note`` with its line starting with ``key`` replaced by ``line`` (appended if absent)."""
+    return "\n".join([*(kept for kept in note.splitlines() if not kept.startswith(key)), line])
 
 
 def _load_normalized(cfg: DictConfig):
@@ -196,7 +260,8 @@ def train_step(cfg: DictConfig) -> Path:
     version = code_version()
     tags = {"table": cfg.table.name, "dataset": cfg.dataset.name, "model": cfg.model.name,
             "seed": str(cfg.train.seed), "config_hash": fingerprint, "code_version": version}
-    run_id = tracker.start(f"{cfg.model.name}-{cfg.dataset.name}-seed{cfg.train.seed}", tags=tags, run_id=resumed_id)
+    run_id = tracker.start(f"{cfg.model.name}-{cfg.dataset.name}-seed{cfg.train.seed}",
+                           tags={**tags, NOTE_TAG: _run_description(cfg, fingerprint)}, run_id=resumed_id)
     if run_id is not None:
         atomic_write_text(run_id_file, run_id)
     tracker.log_params(flatten(resolved))
@@ -299,11 +364,25 @@ def evaluate_step(cfg: DictConfig) -> Path:
         summary["run_id"] = tracker.start(f"{cfg.model.name}-{cfg.dataset.name}-seed{cfg.train.seed}",
                                           tags={"table": cfg.table.name, "config_hash": fingerprint},
                                           run_id=run_info.get("run_id"))
+        # unscaled (the summaries' numbers) and at the table's print scale (SYN: x100), e.g. rec_err_mean_x100/syn
+        scale, scaled = float(cfg.table.scale), scaled_suffix(cfg.table.scale)
         metrics = {}
         for column, stats in groups.items():
-            metrics.update({f"rec_err_{stat}/{column}": stats[stat] for stat in ("mean", "std", "median")})
+            for stat in ("mean", "std", "median"):
+                metrics[f"rec_err_{stat}/{column}"] = stats[stat]
+                if scaled:
+                    metrics[f"rec_err_{stat}{scaled}/{column}"] = stats[stat] * scale
         metrics["rec_err_mean"] = summary["overall_mean"]
+        if scaled:
+            metrics[f"rec_err_mean{scaled}"] = summary["overall_mean"] * scale
         tracker.log_metrics(metrics)
+        key = f"- `{cfg.table.name}`" + (f" on {dataset.name}" if suffix else "") + ":"
+        cells = ", ".join(f"{column} {stats['mean'] * scale:.4g}" for column, stats in groups.items())
+        line = f"{key} RecErr{f' x{scale:g}' if scaled else ''} {cells} (mean over {len(per_shape)} test shapes)"
+        note = tracker.run_tags().get(NOTE_TAG, "")
+        tracker.describe_run(_with_evaluation_line(note, key, line))
+        shown = [view_column("metrics", f"rec_err_mean{scaled}/{column}") for column in groups]
+        tracker.add_view_columns(shown, order_by=shown[0] if shown else None)  # the runs table's RecErr columns
     out = _write_json(eval_dir / "summary.json", summary)
     if tracker.enabled:
         tracker.log_artifact(csv_path, "evaluation")
@@ -455,5 +534,13 @@ def table_step(cfg: DictConfig, summaries: Sequence[str | Path] | None = None, o
         f"runs: {len(records)}; MLflow experiment: {cfg.tracking.experiment}",
     ]
     _, md_path = write_table(frame, cfg.paths.tables, cfg.table.name, title=cfg.table.title, notes=notes)
+    tracker = make_tracker(cfg)
+    if tracker.enabled:  # the experiment's description shows the table (its title line is the description's)
+        body = "\n".join(line for line in md_path.read_text().splitlines() if not line.startswith("# "))
+        try:
+            tracker.describe_experiment(f"### Table (built {time.strftime('%Y-%m-%d %H:%M')})\n\n{body.strip()}")
+        except Exception:  # noqa: BLE001 - the table is written; its copy in MLflow is a convenience
+            log.exception("could not copy table %s into the description of MLflow experiment %s",
+                          cfg.table.name, cfg.tracking.experiment)
     log.info("wrote %s", md_path)
     return md_path

@@ -25,6 +25,7 @@ import logging
 import math
 import os
 import random
+import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping, Protocol, Sequence
@@ -74,7 +75,8 @@ class TrainSettings:
         device: ``"auto"``, ``"cpu"`` or ``"cuda"`` (also ``"cuda:1"``).
         checkpoint_every: write a resumable checkpoint every this many epochs (0 = only at the end).
         threads: torch intra-op threads (0 = leave torch's default).
-        progress: show a tqdm progress bar over epochs.
+        progress: show a tqdm progress bar over epochs (rate, ETA, loss); false (Snakemake jobs,
+            whose output is a log file) logs a line with rate and ETA every ~30 s instead.
     """
 
     epochs: int = 10
@@ -198,6 +200,30 @@ def _as_tensor(vertices: np.ndarray | torch.Tensor, device: torch.device) -> tor
     return tensor.to(device=device, dtype=torch.float32)
 
 
+def _duration(seconds: float) -> str:
+    seconds = int(round(seconds))
+    hours, rest = divmod(seconds, 3600)
+    return f"{hours}h{rest // 60:02d}m" if hours else f"{rest // 60}m{rest % 60:02d}s"
+
+
+class _EpochLog:
+    """Progress as log lines — epoch, loss, seconds per epoch, ETA — after the first epoch, then
+    every ``every`` seconds and at the last epoch (for log files, where a tqdm bar is noise)."""
+
+    def __init__(self, description: str, start_epoch: int, epochs: int, every: float = 30.0):
+        self.description, self.start_epoch, self.epochs, self.every = description, start_epoch, epochs, every
+        self.began = self.last = time.perf_counter()
+
+    def __call__(self, epoch: int, loss: float) -> None:
+        now = time.perf_counter()
+        if epoch not in (self.start_epoch + 1, self.epochs) and now - self.last < self.every:
+            return
+        self.last = now
+        per_epoch = (now - self.began) / max(epoch - self.start_epoch, 1)
+        log.info("%s: epoch %d/%d, loss %.4g, %.2f s/epoch, ETA %s", self.description, epoch, self.epochs, loss,
+                 per_epoch, _duration(per_epoch * (self.epochs - epoch)))
+
+
 def _training_frames(model: MeshAutoencoder, train_vertices, device: torch.device, description: str) -> dict[str, torch.Tensor]:
     """``{key: (T_k, n_k, 3)}`` float32 tensors on the device, checked against the model."""
     if not isinstance(train_vertices, Mapping):
@@ -254,8 +280,13 @@ def train_model(
     data = _training_frames(model, train_vertices, device, description)
     checkpoint_path = None if checkpoint_path is None else Path(checkpoint_path)
 
+    n_frames = sum(frames.shape[0] for frames in data.values())
     if model.closed_form:
-        return _fit_closed_form(model, data, settings, checkpoint_path, fingerprint, callbacks, device)
+        log.info("%s: closed-form fit on %d frames (%s)", description, n_frames, device)
+        began = time.perf_counter()
+        result = _fit_closed_form(model, data, settings, checkpoint_path, fingerprint, callbacks, device)
+        log.info("%s: fitted in %.1f s, loss %.4g", description, time.perf_counter() - began, result.final_loss)
+        return result
 
     model.setup(data)
     # the fused kernel is several times faster than the per-tensor loop on CPU as on CUDA
@@ -274,13 +305,19 @@ def train_model(
 
     sizes = {key: frames.shape[0] for key, frames in data.items()}
     batch_sizes = {key: model.frames_per_batch(key, settings.batch_size) for key in sizes}
+    if start_epoch < settings.epochs:
+        log.info("%s: training epochs %d-%d on %d frames, batch size %s (%s)", description, start_epoch + 1,
+                 settings.epochs, n_frames, settings.batch_size, device)
     bar = tqdm(range(start_epoch + 1, settings.epochs + 1), desc=description, disable=not settings.progress,
                initial=start_epoch, total=settings.epochs, leave=False)
+    epoch_log = None if settings.progress else _EpochLog(description, start_epoch, settings.epochs)
     for epoch in bar:
         batches = epoch_batches(sizes, batch_sizes, settings.seed, epoch, passes=model.passes_per_epoch())
         metrics = _train_epoch(model, optimizer, data, batches, epoch, settings, description)
         result.history.append(metrics)
         bar.set_postfix(loss=f"{metrics['train_loss']:.3g}")
+        if epoch_log is not None:
+            epoch_log(epoch, metrics["train_loss"])
         for callback in callbacks:
             callback(epoch, metrics)
         if epoch == settings.epochs or (settings.checkpoint_every and epoch % settings.checkpoint_every == 0):

@@ -27,3 +27,4 @@ threads:
 external_tables:
   table_7_1: remesh.smk
   table_9_5: timeseries.smk
+  table_9_5_cosma_reduced: timeseries.smk

@@ -156,6 +156,8 @@ def remesh_table_notes(wildcards):
 
 # Time-series study (rules/timeseries.smk).
 
+TIMESERIES_TABLE = "|".join(name for name, rule_file in config["external_tables"].items() if rule_file == "timeseries.smk") or "\\b\\B"
+
 
 def timeseries_run(wildcards):
     """The RunSpec of a time-series job (by its run key, or by table and seed)."""
@@ -180,3 +182,47 @@ def timeseries_predictions(table):
         for spec in run_plan(table)
         if spec.test_dataset is None
     ]
+
+
+# Snakemake report (rules/report.smk).
+
+# <dataset>[_on_<test dataset>]-<model>-seed<k>-<figure>.png in results/report/figures/<table>/
+REPORT_FIGURE_PATTERN = "{dataset,[A-Za-z0-9_]+}-{model,[A-Za-z0-9_]+}-seed{seed,[0-9]+}-{figure}.png"
+
+
+def report_figure_inputs(wildcards):
+    """A table's md (its job joins the report's DAG) and its runs' run.json and summary.json."""
+    specs = run_plan(wildcards.table)
+    return {
+        "table": f"{RESULTS}/tables/{wildcards.table}.md",
+        "runs": sorted({f"{spec.run_dir}/run.json" for spec in specs}),
+        "summaries": [f"{spec.eval_dir}/summary.json" for spec in specs],
+    }
+
+
+def collect_report_figures(table, out_dir, log_path):
+    """Copy the loss curves and error maps of a table's runs into out_dir (REPORT_FIGURE_PATTERN)."""
+    import shutil
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    copied, missing, seen_runs = 0, [], set()
+    for spec in run_plan(table):
+        dataset = spec.dataset + (f"_on_{spec.test_dataset}" if spec.test_dataset else "")
+        sources = sorted(Path(spec.eval_dir, "figures").glob("error_map_*.png"))
+        if not sources:
+            missing.append(f"{spec.eval_dir}/figures/error_map_*.png")
+        if spec.run_dir not in seen_runs:
+            seen_runs.add(spec.run_dir)
+            sources.insert(0, Path(spec.run_dir, "figures", "loss_curve.png"))
+        for source in sources:
+            if source.exists():
+                shutil.copy2(source, out / f"{dataset}-{spec.model}-seed{spec.seed}-{source.stem}.png")
+                copied += 1
+            else:
+                missing.append(str(source))
+    with open(log_path, "w") as handle:
+        print(f"report_figures {table}: copied {copied} figures to {out}", file=handle)
+        for path in missing:
+            print(f"  missing: {path} (a job run before it drew figures; `snakemake -c2 -f <its output>` redraws)",
+                  file=handle)

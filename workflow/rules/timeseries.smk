@@ -3,7 +3,8 @@
 #   timeseries_features  results/timeseries/features/<dataset>/<model>/<run>.npz   states of every
 #                        simulation under one training run (cached per run)
 #   timeseries_predict   results/timeseries/<table>/<dataset>/<model>/seed<k>/{per_step.csv,chosen.json}
-#   table_9_5_md         results/tables/table_9_5.{md,csv} + results/figures/table_9_5_fig_9_5_*.png
+#   timeseries_table     results/tables/<table>.{md,csv} + results/figures/<table>_fig_9_5_*.png
+#                        (every config["external_tables"] entry naming timeseries.smk: table_9_5, ...)
 #
 # The training runs come from the generic train rule (conf/experiment/table_9_5.yaml names the
 # dataset and models); the stage bodies are in meshae.run.timeseries_jobs.
@@ -54,17 +55,18 @@ rule timeseries_features:
         "../scripts/timeseries_features.py"
 
 
-rule table_9_5_md:
+rule timeseries_table:
     input:
-        lambda wildcards: timeseries_predictions("table_9_5"),
+        lambda wildcards: timeseries_predictions(wildcards.table),
     output:
-        md=f"{RESULTS}/tables/table_9_5.md",
-        csv=f"{RESULTS}/tables/table_9_5.csv",
+        md=f"{RESULTS}/tables/{{table}}.md",
+        csv=f"{RESULTS}/tables/{{table}}.csv",
+    wildcard_constraints:
+        table=TIMESERIES_TABLE,
     params:
-        config_hash=lambda wildcards: table_hash("table_9_5"),
-        table="table_9_5",
+        config_hash=lambda wildcards: table_hash(wildcards.table),
     log:
-        f"{RESULTS}/logs/tables/table_9_5.log",
+        f"{RESULTS}/logs/tables/{{table}}.log",
     threads: 1
     conda:
         "../../environment.yml"

@@ -33,6 +33,8 @@ predictors only.
 from __future__ import annotations
 
 import itertools
+import logging
+import time
 from dataclasses import dataclass, field
 from typing import Mapping, Sequence
 
@@ -61,6 +63,8 @@ __all__ = [
     "summarize_predictions",
     "METHOD_LABELS",
 ]
+
+log = logging.getLogger("meshae.timeseries")
 
 METHOD_LABELS = {"model": "Reconstruction (model)", "knn": "kNN", "dmd": "DMD", "dmd_delay": "DMD & delay embedding",
                  "nn_delay": "NN & delay embedding"}
@@ -196,14 +200,21 @@ def _predictor_params(method: str, params: Mapping[str, int], settings: Timeseri
     return dict(params)
 
 
-def _grid(method: str, settings: TimeseriesSettings, s: int, fixed_delay: Mapping[str, int] | None) -> list[dict]:
+def _ranks(settings: TimeseriesSettings, width: int) -> list[int]:
+    """The searched DMD ranks, clipped to the observables' dimension (a rank above it is the full
+    rank: clipping keeps the table from printing a rank the fit never had)."""
+    return sorted({min(int(r), width) for r in settings.rank})
+
+
+def _grid(method: str, settings: TimeseriesSettings, s: int, fixed_delay: Mapping[str, int] | None,
+          dim: int) -> list[dict]:
     if method == "knn":
         return [{"k": settings.k}]
     if method == "dmd":
-        return [{"rank": r} for r in settings.rank]
+        return [{"rank": r} for r in _ranks(settings, dim)]
     delays = [(tau, d) for tau, d in itertools.product(settings.tau, settings.d) if delay_depth(tau, d) <= s]
     if method == "dmd_delay":
-        return [{"rank": r, "tau": tau, "d": d} for (tau, d), r in itertools.product(delays, settings.rank)]
+        return [{"rank": r, "tau": tau, "d": d} for tau, d in delays for r in _ranks(settings, d * dim)]
     if method == "nn_delay":  # the thesis pairs its NN with the delay of its DMD & delay (Table 9.5)
         delays = [(fixed_delay["tau"], fixed_delay["d"])] if fixed_delay else delays
         return [{"hidden": h, "tau": tau, "d": d} for (tau, d), h in itertools.product(delays, settings.hidden)]
@@ -235,7 +246,7 @@ def choose_parameters(series: SeriesSet, train_simulations: Sequence[int], metho
     fit, _ = unit_series(series, fit_sims, components)
     val, _ = unit_series(series, val_sims, components)
     scores = []
-    for params in _grid(method, settings, s, fixed_delay):
+    for params in _grid(method, settings, s, fixed_delay, fit.shape[-1]):
         try:
             predicted = _forecast(method, params, fit, val, s, settings)
             score = float(np.mean(np.sum((predicted - val[:, s:]) ** 2, axis=-1)))
@@ -338,6 +349,7 @@ def run_study(models: TrainedModels, members: Sequence[CollectionMember], settin
                 if scope != "joint" and joint and method not in settings.separate:
                     continue
                 fixed = delay_of.get((scope, tuple(components or ())))
+                started = time.perf_counter()
                 params, scores = choose_parameters(series, train_sims, method, s, settings, components, fixed)
                 if method == "dmd_delay":
                     delay_of[(scope, tuple(components or ()))] = {"tau": params["tau"], "d": params["d"]}
@@ -348,6 +360,8 @@ def run_study(models: TrainedModels, members: Sequence[CollectionMember], settin
                                    .assign(s=s, scope=scope, method=method, seed=seed))
                 chosen.append({"s": s, "scope": scope, "method": method, "components": "+".join(components or ["all"]),
                                "params": params, "best_score": float(scores["score"].min()), "n_grid": len(scores)})
+                log.info("s=%d %s %s (%s): %s from %d settings, %.1f s", s, scope, method, "+".join(components or ["all"]),
+                         params, len(scores), time.perf_counter() - started)
     per_step = pd.concat(results, ignore_index=True)
     columns = ["s", "scope", "method", "seed", "component", "simulation", "step", "frame", "err_true", "err_rec"]
     return per_step[columns], pd.DataFrame(chosen)
@@ -358,5 +372,6 @@ def summarize_predictions(per_step: pd.DataFrame) -> pd.DataFrame:
     predicted steps per seed, then mean and std over seeds (the NN's three training runs)."""
     per_seed = per_step.groupby(["s", "scope", "method", "seed"], sort=False)[["err_true", "err_rec"]].mean()
     grouped = per_seed.groupby(level=["s", "scope", "method"], sort=False)
-    summary = grouped.mean().join(grouped.std(ddof=0), rsuffix="_std").join(grouped.size().rename("n_seeds"))
+    spread = grouped.std(ddof=0).add_suffix("_std")
+    summary = pd.concat([grouped.mean(), spread, grouped.size().rename("n_seeds")], axis=1)
     return summary.reset_index()

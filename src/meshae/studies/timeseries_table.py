@@ -84,8 +84,10 @@ def write_timeseries_table(table: pd.DataFrame, path: str | Path, title: str = "
 
 
 def figure_error_over_time(per_step: pd.DataFrame, method: str = "dmd_delay", title: str = ""):
-    """Fig. 9.5: RecErr to the true meshes over the predicted time steps, one line per component,
-    one panel per ``s`` (joint predictor where there is one, else the separate ones)."""
+    """Fig. 9.5: RecErr over the predicted time steps, one line per component, one column per
+    ``s``; top row to the true meshes (eq. (9.10), the thesis's figure), bottom row to the model's
+    reconstructions (eq. (9.11)), which separates the prediction's error from the model's.
+    The joint predictor where there is one, else the separate ones."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -95,16 +97,22 @@ def figure_error_over_time(per_step: pd.DataFrame, method: str = "dmd_delay", ti
     scope = "joint" if (chosen["scope"] == "joint").any() else "separate"
     chosen = chosen[chosen["scope"] == scope]
     inputs = sorted(chosen["s"].unique())
-    figure, axes = plt.subplots(1, len(inputs), figsize=(5.2 * len(inputs), 3.8), sharey=True, squeeze=False)
-    for axis, s in zip(axes[0], inputs):
+    figure, axes = plt.subplots(2, len(inputs), figsize=(5.2 * len(inputs), 6.6), sharey="row", squeeze=False)
+    rows = (("err_true", "RecErr to true mesh (eq. 9.10)"), ("err_rec", "RecErr to reconstruction (eq. 9.11)"))
+    for column, s in enumerate(inputs):
         block = chosen[chosen["s"] == s]
-        for component, rows in block.groupby("component", sort=False):
-            curve = rows.groupby("step")["err_true"].mean()
-            axis.plot(curve.index + 1, curve.to_numpy(), marker="o", markersize=3, label=component)
-        axis.set_title(f"s = {s} given steps ({scope} {METHOD_LABELS.get(method, method)})", fontsize=9)
-        axis.set_xlabel("time step")
-        axis.grid(alpha=0.3)
-    axes[0][0].set_ylabel("RecErr to true mesh (eq. 9.10)")
+        for row, (metric, label) in enumerate(rows):
+            axis = axes[row][column]
+            for component, values in block.groupby("component", sort=False):
+                curve = values.groupby("step")[metric].mean()
+                axis.plot(curve.index + 1, curve.to_numpy(), marker="o", markersize=3, label=component)
+            axis.grid(alpha=0.3)
+            if row == 0:
+                axis.set_title(f"s = {s} given steps ({scope} {METHOD_LABELS.get(method, method)})", fontsize=9)
+            else:
+                axis.set_xlabel("time step (t_1 = first)")
+            if column == 0:
+                axis.set_ylabel(label, fontsize=8)
     axes[0][-1].legend(fontsize=7)
     if title:
         figure.suptitle(title, fontsize=10)

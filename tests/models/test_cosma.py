@@ -285,3 +285,23 @@ def test_cosma_batches_count_patches_and_pass_once_per_rotation():
     assert (counts == 3).all()
     assert build_model("cosma_spectral", None, 10, rotation_augment=False).passes_per_epoch() == 1
     assert build_model("cosma_spatial", None, 10, patches_per_batch=None).frames_per_batch("any", 16) == 16
+
+
+def test_reinitialization_keeps_the_layers_own_initialization():
+    """Seeding re-draws the weights through the outermost ``reset_parameters`` only: the Xavier
+    init with gain 0.2 of ChebConv's inner linear maps must survive (``model.modules()`` lists
+    them after their ChebConv, and torch's default init would overwrite them)."""
+    from meshae.nn.chebconv import ChebConv
+    from meshae.training.loop import reinitialize_parameters
+
+    model = build_model("cosma_spectral", None, 10)
+    reset = reinitialize_parameters(model)
+    assert not any(".lins." in name for name in reset)
+    convs = [m for m in model.modules() if isinstance(m, ChebConv)]
+    assert convs
+    for conv in convs:
+        for lin in conv.lins:
+            fan_out, fan_in = lin.weight.shape
+            bound = conv.gain * np.sqrt(6.0 / (fan_in + fan_out))
+            assert float(lin.weight.abs().max()) <= bound + 1e-7
+            assert float(lin.weight.abs().max()) > 0.5 * bound

@@ -46,6 +46,7 @@ __all__ = [
     "seed_everything",
     "epoch_permutation",
     "epoch_batches",
+    "reinitialize_parameters",
     "train_model",
     "load_checkpoint",
 ]
@@ -163,6 +164,22 @@ def epoch_batches(sizes: Mapping[str, int], batch_size: int | Mapping[str, int],
     return batches
 
 
+def reinitialize_parameters(model: torch.nn.Module) -> list[str]:
+    """Call ``reset_parameters`` of every outermost submodule that has one, and not of the
+    submodules below it: a layer that initializes its children its own way (Xavier with a gain
+    in :class:`meshae.nn.chebconv.ChebConv`) must not have them re-drawn with torch's defaults
+    afterwards (``model.modules()`` visits parents before children). Returns the names reset."""
+    reset: list[str] = []
+    for name, module in model.named_modules():
+        if module is model or not hasattr(module, "reset_parameters"):
+            continue
+        if any(name.startswith(f"{parent}.") for parent in reset):
+            continue
+        module.reset_parameters()
+        reset.append(name)
+    return reset
+
+
 def _rng_state() -> dict[str, Any]:
     state: dict[str, Any] = {"torch": torch.get_rng_state()}
     if torch.cuda.is_available():
@@ -273,9 +290,7 @@ def train_model(
     device = resolve_device(settings.device)
     seed_everything(settings.seed)
     if reinitialize:
-        for module in model.modules():
-            if module is not model and hasattr(module, "reset_parameters"):
-                module.reset_parameters()
+        reinitialize_parameters(model)
     model.to(device)
     data = _training_frames(model, train_vertices, device, description)
     checkpoint_path = None if checkpoint_path is None else Path(checkpoint_path)

@@ -4,6 +4,8 @@ Importing this package registers the built-in models with :func:`meshae.models.b
 """
 
 from meshae.models.base import MODEL_REGISTRY, ConnectivityInfo, MeshAutoencoder, build_model, model_class, register_model
+from meshae.models.baselines.coma import CoMA
+from meshae.models.baselines.neural3dmm import Neural3DMM
 from meshae.models.baselines.pca import PCAAutoencoder
 from meshae.models.cosma import SpatialCoSMA, SpectralCoSMA
 from meshae.models.fc_ae import FullyConnectedAutoencoder
@@ -20,6 +22,8 @@ __all__ = [
     "build_model",
     "register_model",
     "PCAAutoencoder",
+    "CoMA",
+    "Neural3DMM",
     "FullyConnectedAutoencoder",
     "SpatialCoSMA",
     "SpectralCoSMA",

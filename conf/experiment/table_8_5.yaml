@@ -6,7 +6,7 @@ defaults:
 table:
   name: table_8_5
   title: "Table 8.5: reconstruction errors (x100) on SYN"
-  models: [pca, fc_ae, patch_pca, cosma_spatial, cosma_spectral]
+  models: [pca, fc_ae, patch_pca, coma_syn, cosma_spatial, cosma_spectral]
   notes:
     - "RecErr, eq. (8.1): sum over the 153 vertices of squared distances, meshes in [-1, 1]; printed x100 like Table 8.5; mean ± std over 3 seeds."
     - "PCA, FC-AE, patch PCA: the main job's SYN runs (same settings). CoSMA: the thesis's optimizer settings (model.train: 150 epochs, lr 1e-3 spatial / 1e-4 spectral), surface-aware loss, a random 0/120/240 rotation per patch and step (the thesis adds all three rotations of every patch, 3x the data per epoch)."

@@ -31,10 +31,10 @@ MODEL_LABELS = {
     "spectral_cosma": "Spectral CoSMA", "spatial_cosma_rl3": "Spatial CoSMA rl=3",
     "spectral_cosma_rl3": "Spectral CoSMA rl=3", "cclb_ae": "CCLB-AE",
     "patch_pca": "Patch PCA (joint)", "patch_fc_ae": "Patch FC-AE (joint)",
-    "cosma_spatial": "Spatial CoSMA", "cosma_spectral": "Spectral CoSMA",
+    "cosma_spatial": "Spatial CoSMA", "cosma_spectral": "Spectral CoSMA", "coma_syn": "CoMA",
 }
 # our model names whose thesis rows carry another id in thesis_numbers.csv
-THESIS_MODEL_IDS = {"cosma_spatial": "spatial_cosma", "cosma_spectral": "spectral_cosma"}
+THESIS_MODEL_IDS = {"cosma_spatial": "spatial_cosma", "cosma_spectral": "spectral_cosma", "coma_syn": "coma"}
 
 
 def load_thesis_numbers() -> pd.DataFrame:

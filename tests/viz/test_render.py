@@ -157,3 +157,21 @@ def test_median_and_worst():
     picks = median_and_worst(table)
     assert picks[["sequence", "pick", "frame"]].values.tolist() == [
         ["a", "median", 13], ["a", "worst", 10], ["b", "median", 5], ["b", "worst", 5]]
+
+
+def test_remeshing_figure_shows_four_panels_and_the_gap_to_the_input(tmp_path):
+    import trimesh
+
+    from meshae.viz.figures import remeshing_figure, save_figure
+    from meshae.viz.render import camera_for
+
+    fine, coarse, middle = (trimesh.creation.icosphere(subdivisions=k) for k in (3, 0, 1))
+    figure = remeshing_figure(fine.vertices, fine.faces, coarse.vertices, coarse.faces, middle.vertices, middle.faces,
+                              camera=camera_for("syn"), title="sphere")
+    titles = [axis.get_title() for axis in figure.axes if axis.get_title()]
+    assert titles[:3] == ["input: 642 V, 1,280 F", "base mesh: 20 faces", "SR mesh: 80 faces"]
+    # a level-1 icosphere cuts the chords: the input's vertices lie up to ~0.1 off its surface
+    gap = float(titles[3].rsplit(" ", 1)[1])
+    assert 0.02 < gap < 0.2
+    path = save_figure(figure, tmp_path / "remesh.png")
+    assert path.stat().st_size > 20_000

@@ -286,6 +286,24 @@ def remesh_shape_job(
     save_remeshing(result, out_path)
 
 
+def _remeshing_picture(result, dataset: str, shape: str, path: Path) -> None:
+    """``<errors json>.png``: input | base mesh | SR mesh coloured by its distance to the input
+    (:func:`meshae.viz.figures.remeshing_figure`). A figure is a view of a finished result: a
+    failure to draw is logged, not raised."""
+    import logging
+
+    try:
+        from meshae.viz.figures import remeshing_figure, save_figure
+        from meshae.viz.render import camera_for
+
+        figure = remeshing_figure(result.ir_vertices, result.ir_faces, result.sr.base_vertices, result.sr.base_faces,
+                                  result.sr.vertices, result.sr.faces, camera=camera_for(dataset),
+                                  title=f"{dataset}/{shape}: semi-regular remeshing, level {result.sr.level}")
+        save_figure(figure, path)
+    except Exception:  # noqa: BLE001 - see the docstring
+        logging.getLogger("meshae.remesh").exception("could not draw %s", path)
+
+
 def shape_errors_job(
     dataset: str, shape: str, remeshing_path, out_json, *, dataset_params: Mapping | None = None,
     authors_root=None, template_frame: int = 0, template: str = "frame", frame_stride: int = 1,
@@ -300,6 +318,7 @@ def shape_errors_job(
     frames = normalized_frames(sequence)
     chosen = np.arange(0, len(frames), max(1, int(frame_stride)))
     result = load_remeshing(remeshing_path)
+    _remeshing_picture(result, dataset, shape, Path(out_json).with_suffix(".png"))
     records = {"ours": remeshing_errors(frames, sequence.faces, result.sr.faces, result.parametrization,
                                         shape=shape, method="ours", frames=chosen)}
     if authors_root is not None and dataset == "gallop":

@@ -30,6 +30,7 @@ from meshae.utils.atomic import atomic_path
 from meshae.viz.render import Camera, color_map_norm, frame_of, render_mesh
 
 __all__ = [
+    "remeshing_figure",
     "MeshPanel",
     "loss_curve_figure",
     "mesh_grid_figure",
@@ -236,6 +237,28 @@ def median_and_worst(per_shape: pd.DataFrame, by: str = "sequence", value: str =
         picks.append(ordered.iloc[[(len(ordered) - 1) // 2]].assign(pick="median"))
         picks.append(ordered.iloc[[-1]].assign(pick="worst"))
     return pd.concat(picks)
+
+
+def remeshing_figure(ir_vertices: np.ndarray, ir_faces: np.ndarray, base_vertices: np.ndarray, base_faces: np.ndarray,
+                     sr_vertices: np.ndarray, sr_faces: np.ndarray, *, camera: Camera, title: str = "",
+                     panel_width: int = 340) -> Figure:
+    """A remeshing at a glance (chapter 6): the irregular input | the coarse base mesh | the SR
+    mesh | the input coloured by the distance of each of its vertices to the SR surface (the
+    SR vertices lie on the input after the projection, so the gaps show on this side; Table
+    7.1's Hausdorff takes the maximum of both directions). igl's exact point-to-surface distance."""
+    import igl
+
+    distance = np.sqrt(igl.point_mesh_squared_distance(
+        np.ascontiguousarray(ir_vertices, dtype=np.float64), np.ascontiguousarray(sr_vertices, dtype=np.float64),
+        np.ascontiguousarray(sr_faces, dtype=np.int64))[0])
+    panels = [[
+        MeshPanel(ir_vertices, ir_faces, None, f"input: {len(ir_vertices):,} V, {len(ir_faces):,} F"),
+        MeshPanel(base_vertices, base_faces, None, f"base mesh: {len(base_faces)} faces"),
+        MeshPanel(sr_vertices, sr_faces, None, f"SR mesh: {len(sr_faces):,} faces"),
+        MeshPanel(ir_vertices, ir_faces, distance, f"input to SR surface: max {distance.max():.3g}"),
+    ]]
+    return mesh_grid_figure(panels, camera=camera, title=title, cmap="magma", vmin=0.0,
+                            colorbar_label="distance of input vertices to the SR surface", panel_width=panel_width)
 
 
 def save_figure(figure: Figure, path: str | Path, dpi: int | None = None) -> Path:

@@ -10,7 +10,7 @@ table:
   thesis_table: "9.5"
   title: "Table 9.5 on BEAMS (thesis: TRUCK, CCLB-AE space): time-series prediction in a joint embedding"
   datasets: [beams_ts]
-  models: [patch_pca, pca]
+  models: [patch_pca, pca, cosma_spatial, cosma_spectral]  # the CoSMAs at the thesis setting (150 epochs): hours on a CPU
   seeds: [0]
   include_thesis_models: false
   notes:

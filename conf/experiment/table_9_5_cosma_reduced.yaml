@@ -1,6 +1,7 @@
 # @package _global_
 # Table 9.5 with the spatial CoSMA's space, REDUCED (not the thesis setting): 10 epochs of the
-# thesis's 150, one seed — what fits a session on 2 CPU cores. Same protocol as table_9_5.
+# thesis's 150, one seed — what fits a session on 2 CPU cores (22 min). Same protocol as table_9_5,
+# whose CoSMA blocks train at the thesis setting.
 defaults:
   - table_9_5
   - _self_

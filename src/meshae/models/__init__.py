@@ -7,6 +7,7 @@ from meshae.models.base import MODEL_REGISTRY, ConnectivityInfo, MeshAutoencoder
 from meshae.models.baselines.coma import CoMA
 from meshae.models.baselines.neural3dmm import Neural3DMM
 from meshae.models.baselines.pca import PCAAutoencoder
+from meshae.models.baselines.subdivnet import SubdivNetAutoencoder
 from meshae.models.cosma import SpatialCoSMA, SpectralCoSMA
 from meshae.models.fc_ae import FullyConnectedAutoencoder
 from meshae.models.patch_ae import PatchAutoencoder
@@ -24,6 +25,7 @@ __all__ = [
     "PCAAutoencoder",
     "CoMA",
     "Neural3DMM",
+    "SubdivNetAutoencoder",
     "FullyConnectedAutoencoder",
     "SpatialCoSMA",
     "SpectralCoSMA",

@@ -150,10 +150,20 @@ class Neural3DMMConfig(ModelConfig):
     reference_vertex: int = 0  # template vertex the spirals are oriented by
 
 
+@dataclass
+class SubdivNetConfig(ModelConfig):
+    """SubdivNet autoencoder (§8.5, Tables 8.1, 8.11; meshae.models.baselines.subdivnet.SubdivNetAutoencoder):
+    SubdivNet face convolutions on the SR mesh of each connectivity, one model per connectivity."""
+
+    encoder_channels: List[int] = field(default_factory=lambda: [16, 6])  # one pooling after each
+    decoder_channels: List[int] = field(default_factory=lambda: [32, 16])  # one unpooling before each
+
+
 MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig, "patch_pca_schema": PatchPCAConfig,
                  "patch_fc_ae_schema": PatchFCAEConfig,
                  "cosma_spatial_schema": CoSMASpatialConfig, "cosma_spectral_schema": CoSMASpectralConfig,
                  "coma_schema": CoMAConfig, "neural3dmm_schema": Neural3DMMConfig,
+                 "subdivnet_schema": SubdivNetConfig,
                  "generic_schema": GenericModelConfig}
 
 

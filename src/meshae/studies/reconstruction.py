@@ -188,9 +188,13 @@ def fit_models(
         raise ValueError("every sequence is test_only: nothing to train on")
     probe = build(trained[0].sequence)
     if probe.per_connectivity:
+        if probe.input_kind == "semiregular":  # one model per SR connectivity (SubdivNet-AE): built for the SR mesh
+            trained[0]._require("semiregular")
+            probe = build(trained[0].semiregular.sequence)
         models, histories = {}, {}
         for member in trained:
-            model = probe if member is trained[0] else build(member.sequence)
+            mesh = member.semiregular.sequence if probe.input_kind == "semiregular" else member.sequence
+            model = probe if member is trained[0] else build(mesh)
             models[member.name], histories[member.name] = _train_one(
                 model, member.name, {member.name: _check_split(member, model.input_kind)}, members=[member],
                 settings=settings, checkpoint_dir=checkpoint_dir, fingerprint=fingerprint, callbacks_for=callbacks_for)

@@ -1,0 +1,20 @@
+# SubdivNet autoencoder (§8.5, Table 8.11): the CoSMA layout with SubdivNet's face convolutions
+# [HLG+22] (kernel size 3, stride 1, dilation 1, ReLU) on the whole SR mesh of each connectivity
+# (input: the 9 vertex coordinates of every face), encoder 16-6 with a 4-to-1 face pooling after
+# each convolution, FC to hr, decoder FC -> unpool -> 32 -> unpool -> 16 -> 9, averaged onto the
+# vertices; one model per connectivity; whole-mesh standardization (§8.1). hr = 1024 as Table 8.1
+# (19,675,855 parameters for 100 base faces at rl = 4; 5,455 + 196,704 nb for nb base faces).
+defaults:
+  - subdivnet_schema
+  - _self_
+name: subdivnet
+arch: subdivnet
+latent_dim: 1024
+encoder_channels: [16, 6]
+decoder_channels: [32, 16]
+train:  # the thesis gives no optimizer settings for its baselines; the other baselines' Adam at 1e-3,
+  # batch 16, 300 epochs (not yet tuned on GALLOP).
+  lr: 1.0e-3
+  weight_decay: 0.0
+  batch_size: 16
+  epochs: 300

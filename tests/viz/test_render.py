@@ -175,3 +175,20 @@ def test_remeshing_figure_shows_four_panels_and_the_gap_to_the_input(tmp_path):
     assert 0.02 < gap < 0.2
     path = save_figure(figure, tmp_path / "remesh.png")
     assert path.stat().st_size > 20_000
+
+
+def test_table_bar_figure_draws_ours_and_the_thesis_where_they_exist():
+    import pandas as pd
+
+    from meshae.viz.figures import table_bar_figure
+
+    frame = pd.DataFrame({"seeds": [1, 3, 0], "horse": ["0.0691", "5.47 ± 0.27", "not run"],
+                          "horse (thesis)": ["–", "–", "1.5 ± 0.05"], "camel": ["0.204", "243 ± 2e+02", "not run"],
+                          "camel (thesis)": ["–", "–", "3.7 ± 0.03"]},
+                         index=pd.Index(["PCA", "FC-AE", "Spatial CoSMA"], name="model"))
+    figure = table_bar_figure(frame, title="t")
+    axis = figure.axes[0]
+    heights = sorted(round(p.get_height(), 4) for p in axis.patches)
+    assert heights == [0.0691, 0.204, 1.5, 3.7, 5.47, 243.0]  # 4 ours + 2 thesis, none for "–" / "not run"
+    assert [t.get_text() for t in axis.get_xticklabels()] == ["horse", "camel"]
+    assert axis.get_yscale() == "log"

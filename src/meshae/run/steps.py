@@ -409,6 +409,13 @@ def _write_figure(path: Path, make) -> Path | None:
         return None
 
 
+def _table_bars(cfg: DictConfig, frame):
+    from meshae.viz.figures import table_bar_figure
+
+    scale = f" x{cfg.table.scale:g}" if cfg.table.scale != 1 else ""
+    return table_bar_figure(frame, title=cfg.table.title, value_label=f"RecErr (eq. 8.1){scale}")
+
+
 def _loss_curve(cfg: DictConfig, histories: Mapping[str, Sequence[Mapping[str, float]]]):
     from meshae.viz.figures import loss_curve_figure
 
@@ -534,6 +541,7 @@ def table_step(cfg: DictConfig, summaries: Sequence[str | Path] | None = None, o
         f"runs: {len(records)}; MLflow experiment: {cfg.tracking.experiment}",
     ]
     _, md_path = write_table(frame, cfg.paths.tables, cfg.table.name, title=cfg.table.title, notes=notes)
+    _write_figure(Path(cfg.paths.tables) / f"{cfg.table.name}.png", lambda: _table_bars(cfg, frame))
     tracker = make_tracker(cfg)
     if tracker.enabled:  # the experiment's description shows the table (its title line is the description's)
         body = "\n".join(line for line in md_path.read_text().splitlines() if not line.startswith("# "))

@@ -30,6 +30,7 @@ from meshae.utils.atomic import atomic_path
 from meshae.viz.render import Camera, color_map_norm, frame_of, render_mesh
 
 __all__ = [
+    "table_bar_figure",
     "remeshing_figure",
     "MeshPanel",
     "loss_curve_figure",
@@ -259,6 +260,62 @@ def remeshing_figure(ir_vertices: np.ndarray, ir_faces: np.ndarray, base_vertice
     ]]
     return mesh_grid_figure(panels, camera=camera, title=title, cmap="magma", vmin=0.0,
                             colorbar_label="distance of input vertices to the SR surface", panel_width=panel_width)
+
+
+def _cell_value(cell) -> tuple[float, float]:
+    """``"1.2 ± 0.3"`` → (1.2, 0.3); a number → (x, nan); "–", "not run", empty → (nan, nan)."""
+    text = str(cell).strip()
+    parts = text.split("±")
+    try:
+        mean = float(parts[0])
+    except ValueError:
+        return np.nan, np.nan
+    try:
+        return mean, float(parts[1]) if len(parts) > 1 else np.nan
+    except ValueError:
+        return mean, np.nan
+
+
+def table_bar_figure(frame: pd.DataFrame, title: str = "", value_label: str = "RecErr (eq. 8.1)") -> Figure:
+    """A reconstruction table as grouped bars: one group per column (dataset / animal), one bar
+    per model — ours filled with the std over seeds as error bar, the thesis's number beside it
+    hatched (where it has one) — on a log axis, since errors span orders of magnitude (PCA 0.07,
+    FC-AE 300). ``frame``: the table as :func:`meshae.studies.tables.assemble_table` builds it
+    (index = model, columns ``<col>`` and ``<col> (thesis)``)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    columns = [c for c in frame.columns if not str(c).endswith("(thesis)") and f"{c} (thesis)" in frame.columns]
+    models = list(frame.index)
+    figure, axis = plt.subplots(figsize=(min(14.0, max(6.0, 1.2 + 0.45 * len(models) * len(columns))), 4.2))
+    width = 0.8 / max(1, len(models))
+    colors = plt.get_cmap("tab10")
+    for m, model in enumerate(models):
+        for c, column in enumerate(columns):
+            x = c + (m - (len(models) - 1) / 2) * width
+            ours, spread = _cell_value(frame.loc[model, column])
+            thesis, _ = _cell_value(frame.loc[model, f"{column} (thesis)"])
+            if np.isfinite(ours) and ours > 0:
+                axis.bar(x - width / 4, ours, width / 2, color=colors(m % 10),
+                         yerr=None if not np.isfinite(spread) else spread, capsize=2)
+            if np.isfinite(thesis) and thesis > 0:
+                axis.bar(x + width / 4, thesis, width / 2, color="white", edgecolor=colors(m % 10), hatch="///")
+    axis.set_xticks(range(len(columns)), [str(c) for c in columns])
+    axis.set_yscale("log")
+    axis.set_ylabel(value_label)
+    axis.grid(axis="y", alpha=0.3, which="both")
+    from matplotlib.patches import Patch
+
+    handles = [Patch(color=colors(m % 10)) for m in range(len(models))]
+    handles.append(Patch(facecolor="white", edgecolor="black", hatch="///"))
+    labels = [str(model) for model in models] + ["thesis (hatched); ours filled, ± std over seeds"]
+    axis.legend(handles, labels, fontsize=7, ncol=3)
+    if title:
+        axis.set_title(title, fontsize=9)
+    figure.tight_layout()
+    return figure
 
 
 def save_figure(figure: Figure, path: str | Path, dpi: int | None = None) -> Path:

@@ -262,3 +262,110 @@ def test_camel_reference_with_non_manifold_edges_coarsens_to_a_valid_base(shared
     sr = subdivide(result.vertices, result.faces, 4)
     assert sr.n_faces == 25_600  # as the authors' camel
     assert check_semiregular(sr) == []
+
+
+# --------------------------------------------------------------------------- compiled vs reference loop
+
+
+def _backend_cases() -> dict[str, tuple]:
+    """Shapes on which every path of the contraction loop is taken: regularizers (6.2, 6.3) with
+    many equal costs, border quadrics, the component, manifold (link condition, §6.1) and fold
+    refusals, a non-manifold input edge, repeated faces dropped where no guard applies, clean-up."""
+    sphere = trimesh.creation.icosphere(subdivisions=3)
+    small = trimesh.creation.icosphere(subdivisions=2, radius=0.5)
+    lone = np.array([[10.0, 0, 0], [10.1, 0, 0], [10.0, 0.1, 0]])
+    pair = (
+        np.vstack([sphere.vertices, small.vertices + [3.0, 0, 0], lone]),
+        np.vstack([sphere.faces, small.faces + len(sphere.vertices),
+                   [np.arange(3) + len(sphere.vertices) + len(small.vertices)]]),
+    )
+    soup = sphere.vertices[sphere.faces].reshape(-1, 3)
+    grid_vertices, grid_faces = _plane_grid(16)
+    holes = np.delete(grid_faces, [40, 41, 100, 101, 200, 201, 300], axis=0)
+    fin = (np.vstack([grid_vertices, [[0.5, 0.5, 0.3]]]),
+           np.vstack([grid_faces, [[*grid_faces[100][:2], len(grid_vertices)]]]))  # a third face on an edge
+    torus = trimesh.creation.torus(1.0, 0.3, major_sections=12, minor_sections=6)
+    return {
+        "icosphere": (sphere.vertices, sphere.faces, 100, {}),
+        "plane, edge regularizer": (*_plane_grid(20), 100, {"edge_weight": 1.0}),
+        "warped plane, area regularizer": (*_plane_grid(20, warp=True), 100, {"area_weight": 10.0}),
+        "two spheres and a lone triangle": (*pair, 60, {}),
+        "triangle soup": (soup, np.arange(len(soup)).reshape(-1, 3), 80, {}),
+        "holes, guard from the start": (grid_vertices, holes, 60, {"manifold_guard_faces": 10**6}),
+        "non-manifold fin": (*fin, 40, {}),
+        "torus, no guard": (torus.vertices, torus.faces, 8, {"manifold_guard_faces": 0}),
+        "torus, both regularizers": (torus.vertices, torus.faces, 30, {"edge_weight": 1.0, "area_weight": 1.0}),
+    }
+
+
+def _assert_same_result(reference, compiled) -> None:
+    np.testing.assert_array_equal(compiled.faces, reference.faces)
+    np.testing.assert_array_equal(compiled.vertices, reference.vertices)
+    np.testing.assert_array_equal(compiled.vertex_map, reference.vertex_map)
+    assert compiled.collapses == reference.collapses
+    assert compiled.info == reference.info
+
+
+def test_compiled_loop_gives_the_reference_loops_meshes_bit_for_bit():
+    """``backend="numba"`` (default) runs the same float operations in the same order as the
+    plain-Python reference loop (no fast-math), so the coarse meshes agree exactly, refusal counts
+    included; each guard and the repeated-face path are taken in at least one case."""
+    taken = dict.fromkeys(["rejected_component", "rejected_manifold", "rejected_normal_flip"], 0)
+    extra_faces_dropped = False
+    for name, (vertices, faces, target, options) in _backend_cases().items():
+        reference = coarsen(vertices, faces, target, backend="python", **options)
+        compiled = coarsen(vertices, faces, target, **options)
+        try:
+            _assert_same_result(reference, compiled)
+        except AssertionError as error:
+            raise AssertionError(f"{name}: the backends differ") from error
+        for reason in taken:
+            taken[reason] += compiled.info[reason]
+        if name == "torus, no guard":  # closed manifold: 2 faces per contraction unless repeats are dropped
+            extra_faces_dropped = len(faces) - len(compiled.faces) > 2 * compiled.collapses
+    assert all(count > 0 for count in taken.values()), taken
+    assert extra_faces_dropped
+
+
+def test_both_loops_refuse_an_unreachable_target_alike():
+    torus = trimesh.creation.torus(1.0, 0.3, major_sections=16, minor_sections=8)
+    messages = []
+    for backend in ("python", "numba"):
+        with pytest.raises(ValueError, match=r"stopped at \d+ faces, target 6: no admissible") as caught:
+            coarsen(torus.vertices, torus.faces, 6, backend=backend)
+        messages.append(str(caught.value))
+    assert messages[0] == messages[1]
+
+
+def test_unknown_backend_is_refused():
+    sphere = trimesh.creation.icosphere(subdivisions=1)
+    with pytest.raises(ValueError, match="backend"):
+        coarsen(sphere.vertices, sphere.faces, 20, backend="fortran")
+
+
+def test_compiled_code_is_cached_in_the_repository():
+    """numba's on-disk cache lies under ``data/cache/numba`` of the repository (git-ignored) unless
+    ``NUMBA_CACHE_DIR`` says otherwise, never in a home folder; ``MESHAE_CACHE`` (data caches, a
+    fresh folder per test session) does not move it, or every session would compile anew."""
+    import os
+    import subprocess
+    import sys
+
+    from meshae.paths import project_root
+
+    environment = {key: value for key, value in os.environ.items() if key != "NUMBA_CACHE_DIR"}
+    probe = "import numba; from meshae.remesh import _coarsen_kernels; print(numba.config.CACHE_DIR)"
+    printed = subprocess.run(
+        [sys.executable, "-c", probe], env=environment, capture_output=True, text=True, check=True
+    ).stdout.strip()
+    assert printed == str(project_root() / "data" / "cache" / "numba")
+
+
+@pytest.mark.shared_data
+@pytest.mark.slow
+def test_compiled_loop_equals_the_reference_loop_on_the_horse(shared_data):
+    data = np.load(shared_data / "gallop" / "irregular" / "horse_gallop.npz")
+    vertices, faces = data["vertices"][0].astype(np.float64), data["faces"]
+    for options in ({}, {"edge_weight": 1.0, "area_weight": 1.0}):
+        reference = coarsen(vertices, faces, 115, backend="python", **options)
+        _assert_same_result(reference, coarsen(vertices, faces, 115, **options))

@@ -102,7 +102,7 @@ def test_identity_round_trip_reproduces_the_table_7_1_error(results):
         table_7_1 = remeshing_errors(normalized_frames(raw), raw.faces, remeshing.sr.faces, remeshing.parametrization,
                                      frames=test)
         ours = errors[errors["sequence"] == member.name]["rec_err"].to_numpy()
-        np.testing.assert_allclose(ours, table_7_1.errors, rtol=1e-4)
+        np.testing.assert_allclose(ours, table_7_1.errors, rtol=1e-4, atol=1e-9)  # float32 path: ~1e-13 where the SR mesh is exact
         assert table_7_1.errors.mean() > 0  # the remeshing error is the floor of every SR model
 
 

@@ -8,6 +8,11 @@ triangles, which real meshes contain (e.g. the GALLOP semi-regular frames have 1
 those the closest point lies on one of the triangle's segments, and its coordinates are
 computed here on the closest non-degenerate segment (or the first corner if the triangle
 collapsed to a point).
+
+Multi-part meshes: with ``point_parts`` and ``face_parts`` every point is projected only onto
+the faces of its own part (one AABB tree per part), so that a point of one part never lands on
+a neighbouring part that happens to be closer (thin parts close together, §7.2 iii on
+multi-part meshes); the face indices returned still refer to the whole mesh.
 """
 
 from __future__ import annotations
@@ -83,14 +88,26 @@ def _segment_coordinates(p: np.ndarray, a: np.ndarray, b: np.ndarray, c: np.ndar
     return coords
 
 
-def project_to_surface(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray, source: str | None = None) -> SurfaceProjection:
+def project_to_surface(
+    points: np.ndarray,
+    vertices: np.ndarray,
+    faces: np.ndarray,
+    source: str | None = None,
+    *,
+    point_parts: np.ndarray | None = None,
+    face_parts: np.ndarray | None = None,
+) -> SurfaceProjection:
     """Closest points of ``points (n, 3)`` on the mesh ``(vertices, faces)`` with barycentrics.
 
-    Raises:
-        MeshDataError: NaN/inf or malformed points or mesh (naming ``source``).
-    """
-    import igl
+    Args:
+        point_parts, face_parts: optional integer part labels ``(n,)`` of the points and
+            ``(m,)`` of the faces (given together): a point of part ``p >= 0`` is projected onto
+            the faces labelled ``p`` only; points labelled ``-1`` onto the whole mesh.
 
+    Raises:
+        MeshDataError: NaN/inf or malformed points or mesh, malformed part labels, or a part of
+            the points that has no face (naming ``source``).
+    """
     vertices, faces = validate_arrays(vertices, faces, source)
     if vertices.ndim != 2:
         raise MeshDataError(f"project_to_surface: mesh vertices must be (n, 3), got {vertices.shape}", source)
@@ -99,10 +116,30 @@ def project_to_surface(points: np.ndarray, vertices: np.ndarray, faces: np.ndarr
         raise MeshDataError(f"project_to_surface: points must be (k, 3), got {points.shape}", source)
     if not np.isfinite(points).all():
         raise MeshDataError("project_to_surface: points contain NaN or infinite coordinates", source)
-    squared, face_index, closest = igl.point_mesh_squared_distance(
-        np.ascontiguousarray(points), np.ascontiguousarray(vertices), np.ascontiguousarray(faces)
-    )
-    face_index = np.asarray(face_index, dtype=np.int64).reshape(-1)
+    if (point_parts is None) != (face_parts is None):
+        raise MeshDataError("project_to_surface: point_parts and face_parts must be given together", source)
+    if point_parts is None:
+        squared, face_index, closest = _closest(points, vertices, faces)
+    else:
+        point_parts = np.asarray(point_parts, dtype=np.int64).reshape(-1)
+        face_parts = np.asarray(face_parts, dtype=np.int64).reshape(-1)
+        if len(point_parts) != len(points) or len(face_parts) != len(faces):
+            raise MeshDataError(
+                f"project_to_surface: {len(point_parts)} point labels for {len(points)} points, "
+                f"{len(face_parts)} face labels for {len(faces)} faces", source,
+            )
+        squared = np.empty(len(points))
+        face_index = np.empty(len(points), dtype=np.int64)
+        closest = np.empty_like(points)
+        for part in np.unique(point_parts):
+            rows = np.flatnonzero(point_parts == part)
+            allowed = np.arange(len(faces)) if part < 0 else np.flatnonzero(face_parts == part)
+            if len(allowed) == 0:
+                raise MeshDataError(
+                    f"project_to_surface: {len(rows)} points belong to part {int(part)}, which has no faces", source
+                )
+            squared[rows], local, closest[rows] = _closest(points[rows], vertices, faces[allowed])
+            face_index[rows] = allowed[local]
     corners = vertices[faces[face_index]]
     barycentric = barycentric_coordinates(closest, corners[:, 0], corners[:, 1], corners[:, 2])
     # the surface point is re-evaluated from the coordinates, so that points == B @ V exactly
@@ -113,3 +150,14 @@ def project_to_surface(points: np.ndarray, vertices: np.ndarray, faces: np.ndarr
         barycentric=barycentric,
         distance=np.sqrt(np.maximum(np.asarray(squared).reshape(-1), 0.0)),
     )
+
+
+def _closest(points: np.ndarray, vertices: np.ndarray, faces: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """libigl's closest points: squared distances, face ids (into ``faces``), closest points."""
+    import igl
+
+    squared, face_index, closest = igl.point_mesh_squared_distance(
+        np.ascontiguousarray(points), np.ascontiguousarray(vertices), np.ascontiguousarray(faces)
+    )
+    return (np.asarray(squared, dtype=np.float64).reshape(-1), np.asarray(face_index, dtype=np.int64).reshape(-1),
+            np.asarray(closest, dtype=np.float64).reshape(-1, 3))

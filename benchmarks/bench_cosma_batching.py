@@ -22,9 +22,11 @@ from meshae.training import train_model
 from meshae.training.bundle import TrainedModels
 
 
-def run(cfg, member, patches_per_batch, frames_per_batch, epochs, threads):
+def run(cfg, member, patches_per_batch, frames_per_batch, epochs, threads, passes=None):
     kwargs = {**model_kwargs(cfg), "patches_per_batch": patches_per_batch}
     model = build_model(cfg.model.arch, None, cfg.model.latent_dim, **kwargs)
+    if passes is not None:  # the former setting: one pass per epoch whatever the augmentation
+        model.passes_per_epoch = lambda: passes
     model.add_connectivity(member.connectivity("semiregular"))
     plain = to_plain(cfg)
     settings = train_settings({**plain, "train": {**plain["train"], "threads": threads, "progress": False,
@@ -49,7 +51,7 @@ def main() -> None:
     n_patches = len(member.semiregular.hierarchy.patch_vertices)
     print(f"{args.model} on the {args.animal}: {n_patches} patches per frame, "
           f"{member.inputs('semiregular', 'train').shape[0]} training frames, {args.passes} passes each")
-    former = run(cfg, member, None, args.frames, args.passes, args.threads)
+    former = run(cfg, member, None, args.frames, args.passes, args.threads, passes=1)
     passes = 3 if cfg.model.rotation_augment else 1
     authors = run(cfg, member, 100, args.frames, max(1, args.passes // passes), args.threads)
     print(f"{'batching':42s} {'RecErr':>8s} {'train loss':>11s} {'seconds':>8s}")

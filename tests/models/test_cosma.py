@@ -303,5 +303,5 @@ def test_reinitialization_keeps_the_layers_own_initialization():
         for lin in conv.lins:
             fan_out, fan_in = lin.weight.shape
             bound = conv.gain * np.sqrt(6.0 / (fan_in + fan_out))
-            assert float(lin.weight.abs().max()) <= bound + 1e-7
-            assert float(lin.weight.abs().max()) > 0.5 * bound
+            largest = float(lin.weight.detach().abs().max())
+            assert 0.5 * bound < largest <= bound + 1e-7

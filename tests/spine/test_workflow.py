@@ -99,3 +99,16 @@ def test_smoke_run_then_nothing_to_do_then_only_affected_jobs(tmp_path):
     # a table setting re-builds the table only; a dataset parameter re-runs everything
     assert planned("table.title=renamed") == {"table": 1, "smoke": 1}
     assert planned("dataset.params.noise_std=0.2") == {"prepare": 1, "train": 2, "evaluate": 2, "table": 1, "smoke": 1}
+
+
+def test_remesh_folder_target_needs_its_folder_and_plans_one_job(tmp_path):
+    missing = snakemake("-n", "remesh_folder", "--config", f"results={tmp_path}")
+    assert missing.returncode != 0 and "remesh_folder=PATH" in missing.stdout + missing.stderr
+    meshes = tmp_path / "meshes"
+    meshes.mkdir()
+    (meshes / "tetra.off").write_text("OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
+    planned = snakemake("-n", "remesh_folder", "--config", f"results={tmp_path}", f"remesh_folder={meshes}",
+                        "remesh_folder_config=tiny")
+    output = planned.stdout + planned.stderr
+    assert planned.returncode == 0, output
+    assert planned_jobs(output) == {"remesh_folder": 1}

@@ -226,3 +226,18 @@ def collect_report_figures(table, out_dir, log_path):
         for path in missing:
             print(f"  missing: {path} (a job run before it drew figures; `snakemake -c2 -f <its output>` redraws)",
                   file=handle)
+
+
+# Remeshing a user's folder (rules/remesh_folder.smk).
+
+
+def remesh_folder_input(wildcards):
+    """The folder (or file) of `--config remesh_folder=PATH`; a clear error when it is not set."""
+    from snakemake.exceptions import WorkflowError
+
+    folder = config.get("remesh_folder")
+    if not folder:
+        raise WorkflowError("remesh_folder: say which meshes, e.g. snakemake -c2 remesh_folder --config remesh_folder=PATH")
+    if not Path(folder).exists():
+        raise WorkflowError(f"remesh_folder: {folder} does not exist")
+    return folder

@@ -32,4 +32,10 @@ properties:
     type: object
     additionalProperties: {type: string, pattern: "^[A-Za-z0-9_.-]+[.]smk$"}
     description: tables built by other rule files, name -> rule file in workflow/rules/
+  remesh_folder:
+    type: string
+    description: a mesh file or folder for the remesh_folder target (meshae-remesh as a rule)
+  remesh_folder_config:
+    type: string
+    description: conf/remesh/<name>.yaml for the remesh_folder target (default "default")
 required: [external_tables, results, main_tables, thesis_tables, overrides, threads]

@@ -419,3 +419,21 @@ def _write_summary(reports: list[ItemReport], out_dir: Path, input_path, config:
         else:
             lines.append(f"| {row['name']} | | | | | | | | | failed: {row['error']} |")
     atomic_write_text(out_dir / "summary.md", "\n".join(lines) + "\n")
+
+
+def run_folder_job(smk) -> None:
+    """Body of ``workflow/scripts/remesh_folder.py``: :func:`remesh_folder` of the job's folder and
+    config into the folder of its outputs, everything logged to the job's log; fails when an
+    input failed (the summary names it)."""
+    import logging
+
+    from meshae.run.snakemake_job import job_logging
+
+    with job_logging(smk.log[0] if len(smk.log) else None):
+        out_dir = Path(smk.output.json).parent
+        reports = remesh_folder(smk.params.folder, out_dir, smk.params.config_name)
+        failed = [item for item in reports if item.status == "failed"]
+        for item in failed:
+            logging.getLogger("meshae.remesh").error("%s", item.error)
+        if failed:
+            raise SystemExit(f"remesh_folder: {len(failed)} of {len(reports)} inputs failed (see {out_dir / 'summary.md'})")

@@ -59,8 +59,8 @@ rule timeseries_table:
     input:
         lambda wildcards: timeseries_predictions(wildcards.table),
     output:
-        md=f"{RESULTS}/tables/{{table}}.md",
-        csv=f"{RESULTS}/tables/{{table}}.csv",
+        md=report(f"{RESULTS}/tables/{{table}}.md", category="Tables", labels={"table": "{table}", "format": "markdown"}),
+        csv=report(f"{RESULTS}/tables/{{table}}.csv", category="Tables", labels={"table": "{table}", "format": "csv"}),
     wildcard_constraints:
         table=TIMESERIES_TABLE,
     params:

@@ -188,8 +188,9 @@ class ExactDMD:
         return out
 
     def predict(self, prefix: np.ndarray, horizon: int) -> np.ndarray:
-        prefix = _check_prefix(prefix, self._lift.shape[0] if self._lift is not None else np.shape(prefix)[-1], 1, "DMD")
-        return self.propagate(prefix[:, -1], horizon)
+        if self._lift is None:
+            raise RuntimeError("ExactDMD: fit first")
+        return self.propagate(_check_prefix(prefix, self._lift.shape[0], 1, "DMD")[:, -1], horizon)
 
 
 class DelayDMD:

@@ -17,7 +17,7 @@ from torch import nn
 
 from meshae.models.base import MeshAutoencoder, register_model
 
-__all__ = ["FullyConnectedAutoencoder", "standardize_meshes"]
+__all__ = ["FullyConnectedAutoencoder", "StandardizedMeshAutoencoder", "standardize_meshes"]
 
 _ACTIVATIONS = {"elu": nn.ELU, "relu": nn.ReLU, "tanh": nn.Tanh}
 
@@ -43,8 +43,30 @@ def _mlp(widths: Sequence[int], activation: str, dropout: float = 0.0) -> nn.Seq
     return nn.Sequential(*layers)
 
 
+class StandardizedMeshAutoencoder(MeshAutoencoder):
+    """Base of the models whose input normalization is the thesis's for the baselines (§8.1):
+    every mesh to zero mean and unit standard deviation (:func:`standardize_meshes`); the state
+    (mean, std) travels with the code in :meth:`features`, so a predicted state decodes to a mesh."""
+
+    def normalize(self, vertices, key=None):
+        return standardize_meshes(vertices)
+
+    def denormalize(self, output, state, key=None):
+        mean, std = state
+        return output * std + mean
+
+    def pack_features(self, latent, state, key=None):
+        """One unit: the code, then the mesh's mean (3) and standard deviation (1)."""
+        mean, std = state
+        return torch.cat([latent, mean.reshape(-1, 3), std.reshape(-1, 1)], dim=-1).unsqueeze(1)
+
+    def unpack_features(self, features, key=None):
+        flat = features.reshape(features.shape[0], -1)
+        return flat[:, :-4], (flat[:, -4:-1].unsqueeze(1), flat[:, -1:].unsqueeze(1))
+
+
 @register_model("fc_ae")
-class FullyConnectedAutoencoder(MeshAutoencoder):
+class FullyConnectedAutoencoder(StandardizedMeshAutoencoder):
     """MLP autoencoder on flattened, per-mesh standardized vertex positions.
 
     Args:
@@ -74,22 +96,6 @@ class FullyConnectedAutoencoder(MeshAutoencoder):
         dim = 3 * self.n_vertices
         self.encoder = _mlp([dim, *hidden, self.latent_dim], activation, dropout)
         self.decoder = _mlp([self.latent_dim, *reversed(hidden), dim], activation)
-
-    def normalize(self, vertices, key=None):
-        return standardize_meshes(vertices)
-
-    def denormalize(self, output, state, key=None):
-        mean, std = state
-        return output * std + mean
-
-    def pack_features(self, latent, state, key=None):
-        """One unit: the code, then the mesh's mean (3) and standard deviation (1)."""
-        mean, std = state
-        return torch.cat([latent, mean.reshape(-1, 3), std.reshape(-1, 1)], dim=-1).unsqueeze(1)
-
-    def unpack_features(self, features, key=None):
-        flat = features.reshape(features.shape[0], -1)
-        return flat[:, :-4], (flat[:, -4:-1].unsqueeze(1), flat[:, -1:].unsqueeze(1))
 
     def encode(self, inputs: torch.Tensor, key: str | None = None) -> torch.Tensor:
         return self.encoder(inputs.reshape(inputs.shape[0], -1))

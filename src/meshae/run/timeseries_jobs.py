@@ -211,8 +211,7 @@ def run_timeseries_job(smk: Any, stage: str) -> None:
         cfg = compose_config(overrides + [f"train.threads={smk.threads}", *smk.config.get("overrides", [])])
         if stage == "features":
             if run_key(cfg) != names["run"]:
-                sys_exit = f"timeseries features: the job composed run {run_key(cfg)}, its output names {names['run']}"
-                raise SystemExit(sys_exit)
+                raise SystemExit(f"timeseries features: the job composed run {run_key(cfg)}, its output names {names['run']}")
             features_step(cfg)
         elif stage == "predict":
             predict_step(cfg)

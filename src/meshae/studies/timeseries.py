@@ -342,7 +342,7 @@ def run_study(models: TrainedModels, members: Sequence[CollectionMember], settin
         if not 1 <= s < settings.n_steps:
             raise ValueError(f"timeseries.inputs: s = {s} must lie in [1, n_steps = {settings.n_steps})")
         results.append(_model_rows(models, members, series, test_sims, s, device, cache).assign(s=s, scope="-", method="model", seed=0))
-        scopes = ([("joint", None)] if joint else []) + [(f"separate", [name]) for name in series.components]
+        scopes = ([("joint", None)] if joint else []) + [("separate", [name]) for name in series.components]
         delay_of: dict[tuple, dict] = {}
         for method in settings.methods:
             for scope, components in scopes:

@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Sequence
 
-import numpy as np
 import pandas as pd
 
 from meshae.studies.tables import DASH, MODEL_LABELS, format_cell, load_thesis_numbers, thesis_cell

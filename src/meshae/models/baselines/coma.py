@@ -303,11 +303,3 @@ class CoMA(SampledMeshAutoencoder):
 
     def build_network(self, hierarchy: MeshHierarchy, restored: Mapping[str, Any]) -> None:
         self.network = _CoMANetwork(hierarchy, self.channels, self.K, self.latent_dim, self.backend)
-
-    def encode(self, inputs: torch.Tensor, key: str | None = None) -> torch.Tensor:
-        self._require_context()
-        return self.network.encode(inputs)
-
-    def decode(self, latent: torch.Tensor, key: str | None = None) -> torch.Tensor:
-        self._require_context()
-        return self.network.decode(latent)

@@ -385,11 +385,3 @@ class Neural3DMM(SampledMeshAutoencoder):
     def spiral_sizes(self) -> list[int]:
         """The spiral length ``L`` of every convolved level."""
         return [table.shape[1] for table in self.spirals]
-
-    def encode(self, inputs: torch.Tensor, key: str | None = None) -> torch.Tensor:
-        self._require_context()
-        return self.network.encode(inputs)
-
-    def decode(self, latent: torch.Tensor, key: str | None = None) -> torch.Tensor:
-        self._require_context()
-        return self.network.decode(latent)

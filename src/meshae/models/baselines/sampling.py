@@ -55,8 +55,8 @@ import torch
 from torch import nn
 
 from meshae.errors import MeshDataError
-from meshae.models.base import ConnectivityInfo, MeshAutoencoder
-from meshae.models.fc_ae import standardize_meshes
+from meshae.models.base import ConnectivityInfo
+from meshae.models.fc_ae import StandardizedMeshAutoencoder
 from meshae.paths import cache_dir
 from meshae.utils.cache import NpzCache, content_hash
 
@@ -411,7 +411,7 @@ class Resampling(nn.Module):
         return f"rows={self.n_out}, per_row={self.k}, dim={self.dim}"
 
 
-class SampledMeshAutoencoder(MeshAutoencoder):
+class SampledMeshAutoencoder(StandardizedMeshAutoencoder):
     """What CoMA and Neural3DMM share (module docstring): one connectivity, the sampling hierarchy
     of its template, whole-mesh standardization (§8.1). Subclasses create their layers in
     :meth:`build_network` and may keep more per-connectivity arrays (:meth:`context_arrays`).
@@ -495,20 +495,12 @@ class SampledMeshAutoencoder(MeshAutoencoder):
                                "with the template of its connectivity first")
         return self.hierarchy
 
-    # ----------------------------------------------------------------- normalization (§8.1)
+    # ----------------------------------------------------------------- the autoencoder
 
-    def normalize(self, vertices, key=None):
-        return standardize_meshes(vertices)
+    def encode(self, inputs: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        self._require_context()
+        return self.network.encode(inputs)
 
-    def denormalize(self, output, state, key=None):
-        mean, std = state
-        return output * std + mean
-
-    def pack_features(self, latent, state, key=None):
-        """One unit: the code, then the mesh's mean (3) and standard deviation (1)."""
-        mean, std = state
-        return torch.cat([latent, mean.reshape(-1, 3), std.reshape(-1, 1)], dim=-1).unsqueeze(1)
-
-    def unpack_features(self, features, key=None):
-        flat = features.reshape(features.shape[0], -1)
-        return flat[:, :-4], (flat[:, -4:-1].unsqueeze(1), flat[:, -1:].unsqueeze(1))
+    def decode(self, latent: torch.Tensor, key: str | None = None) -> torch.Tensor:
+        self._require_context()
+        return self.network.decode(latent)

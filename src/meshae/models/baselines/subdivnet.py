@@ -60,15 +60,15 @@ Where the thesis leaves things open, or we differ:
 
 from __future__ import annotations
 
-from typing import Any, Mapping, Sequence
+from typing import Sequence
 
 import numpy as np
 import torch
 from torch import nn
 from torch.nn import functional as F
 
-from meshae.models.base import ConnectivityInfo, MeshAutoencoder, register_model
-from meshae.models.fc_ae import standardize_meshes
+from meshae.models.base import ConnectivityInfo, register_model
+from meshae.models.fc_ae import StandardizedMeshAutoencoder
 from meshae.remesh.subdivide import grid_faces, grid_index, grid_points
 
 __all__ = ["SubdivNetAutoencoder", "SubdivConv", "subdivision_levels", "face_neighbors", "child_parent_template",
@@ -267,7 +267,7 @@ class _SubdivNetNetwork(nn.Module):
 
 
 @register_model("subdivnet")
-class SubdivNetAutoencoder(MeshAutoencoder):
+class SubdivNetAutoencoder(StandardizedMeshAutoencoder):
     """The SubdivNet autoencoder (§8.5, Table 8.11; module docstring) for one SR connectivity; the
     network exists once the model knows its SR mesh (``add_connectivity`` with the patch table).
 
@@ -323,24 +323,6 @@ class SubdivNetAutoencoder(MeshAutoencoder):
             raise RuntimeError(f"{type(self).__name__} has no mesh yet: call add_connectivity(ConnectivityInfo(...)) "
                                "with the SR mesh (faces, template, patch_vertices, level) first")
         return self.network
-
-    # ----------------------------------------------------------------- normalization (§8.1)
-
-    def normalize(self, vertices, key=None):
-        return standardize_meshes(vertices)
-
-    def denormalize(self, output, state, key=None):
-        mean, std = state
-        return output * std + mean
-
-    def pack_features(self, latent, state, key=None):
-        """One unit: the code, then the mesh's mean (3) and standard deviation (1)."""
-        mean, std = state
-        return torch.cat([latent, mean.reshape(-1, 3), std.reshape(-1, 1)], dim=-1).unsqueeze(1)
-
-    def unpack_features(self, features, key=None):
-        flat = features.reshape(features.shape[0], -1)
-        return flat[:, :-4], (flat[:, -4:-1].unsqueeze(1), flat[:, -1:].unsqueeze(1))
 
     # ----------------------------------------------------------------- the autoencoder
 

@@ -5,6 +5,7 @@ Importing this package registers the built-in models with :func:`meshae.models.b
 
 from meshae.models.base import MODEL_REGISTRY, ConnectivityInfo, MeshAutoencoder, build_model, model_class, register_model
 from meshae.models.baselines.coma import CoMA
+from meshae.models.baselines.meshconv import MeshConv
 from meshae.models.baselines.neural3dmm import Neural3DMM
 from meshae.models.baselines.pca import PCAAutoencoder
 from meshae.models.baselines.subdivnet import SubdivNetAutoencoder
@@ -25,6 +26,7 @@ __all__ = [
     "register_model",
     "PCAAutoencoder",
     "CoMA",
+    "MeshConv",
     "Neural3DMM",
     "SubdivNetAutoencoder",
     "FullyConnectedAutoencoder",

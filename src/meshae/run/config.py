@@ -163,6 +163,8 @@ def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
         for section, keys in _COSMETIC.items():
             for key in keys:
                 plain[section].pop(key, None)
+        if plain["model"].get("max_vertices") is None:  # unset: the hashes of the runs before the key existed
+            plain["model"].pop("max_vertices", None)
         if plain["model"].get("closed_form"):  # epochs, lr, batches do not enter a closed-form fit
             plain["train"] = {"device": plain["train"]["device"]}
             if not plain["model"].get("seed_independent"):

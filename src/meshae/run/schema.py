@@ -60,6 +60,9 @@ class ModelConfig:
     # train.* values this model overrides, whatever the experiment says (the thesis trains the
     # spatial CoSMA with lr 1e-3 and the spectral one with 1e-4 in the same tables)
     train: Dict[str, Any] = field(default_factory=dict)
+    # per-connectivity models: connectivities with more vertices are not trained nor evaluated
+    # (their table cells read "–"), e.g. MeshConv on the elephant, which the thesis could not train
+    max_vertices: Optional[int] = None
 
 
 @dataclass
@@ -160,6 +163,22 @@ class SubdivNetConfig(ModelConfig):
 
 
 @dataclass
+class MeshConvConfig(ModelConfig):
+    """MeshConv [ZWL+20] (§4.2, §8.1, Table 8.1; meshae.models.baselines.meshconv.MeshConv): spatially
+    varying convolutions on a strided vertex sampling; latent_dim is the code per latent vertex (hr = latent_dim · n_L)."""
+
+    encoder_channels: List[int] = field(default_factory=lambda: [32, 64, 128])  # first conv, then per sampling step
+    decoder_channels: List[int] = field(default_factory=lambda: [128, 64, 32])
+    levels: int = 2  # sampling steps (horse 8,431 -> 2,274 -> 442; the thesis's code 9 · 454)
+    stride: int = 2
+    radius_pool: int = 2
+    radius_unpool: int = 2
+    basis_size: int = 17  # M, kernels of each layer's weight basis
+    residual_rate: float = 0.9
+    latent_vertices: List[int] = field(default_factory=lambda: [0])
+
+
+@dataclass
 class CCLBAEConfig(ModelConfig):
     """CCLB-AE (§5.3, Table 5.2; meshae.models.cclb_ae.CCLBAutoencoder); latent_dim must be k2 · features."""
 
@@ -183,7 +202,7 @@ MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig, "patch_pca
                  "patch_fc_ae_schema": PatchFCAEConfig,
                  "cosma_spatial_schema": CoSMASpatialConfig, "cosma_spectral_schema": CoSMASpectralConfig,
                  "coma_schema": CoMAConfig, "neural3dmm_schema": Neural3DMMConfig,
-                 "subdivnet_schema": SubdivNetConfig, "cclb_ae_schema": CCLBAEConfig,
+                 "subdivnet_schema": SubdivNetConfig, "meshconv_schema": MeshConvConfig, "cclb_ae_schema": CCLBAEConfig,
                  "generic_schema": GenericModelConfig}
 
 

@@ -39,7 +39,8 @@ __all__ = ["train_settings", "prepare_step", "prepare_sr_step", "load_members", 
            "experiment_description", "scaled_suffix"]
 
 log = logging.getLogger(__name__)
-_MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent", "closed_form", "train")
+_MODEL_KEYS = ("name", "arch", "latent_dim", "eval_batch_size", "seed_independent", "closed_form", "train",
+               "max_vertices")
 
 
 def code_version() -> str:
@@ -164,7 +165,24 @@ def load_members(cfg: DictConfig, kind: str | None = None):
 
     kind = kind or model_input_kind(cfg)
     semiregular = load_sr_collection(cfg.paths.prepared_sr) if kind == "semiregular" else None
-    return collection_members(_load_normalized(cfg), semiregular, test_only=list(cfg.dataset.test_only))
+    members = collection_members(_load_normalized(cfg), semiregular, test_only=list(cfg.dataset.test_only))
+    return _within_size_limit(cfg, members)
+
+
+def _within_size_limit(cfg: DictConfig, members):
+    """The members a per-connectivity model with ``model.max_vertices`` can take (the others logged)."""
+    limit = cfg.model.get("max_vertices")
+    if limit is None:
+        return members
+    kept = [m for m in members if m.sequence.n_vertices <= limit]
+    for member in members:
+        if member not in kept:
+            log.warning("%s: not trained or evaluated on %r (%d vertices > model.max_vertices = %d)", cfg.model.name,
+                        member.name, member.sequence.n_vertices, limit)
+    if not kept:
+        raise ValueError(f"model.max_vertices = {limit}: no connectivity of {cfg.dataset.name} is small enough for "
+                         f"{cfg.model.name} (sizes {[m.sequence.n_vertices for m in members]})")
+    return kept
 
 
 def _write_json(path: Path, payload: dict[str, Any]) -> Path:

@@ -34,13 +34,15 @@ on disk under a content key (:class:`meshae.utils.cache.NpzCache` in
 :func:`meshae.paths.cache_dir`), and a model also keeps it in its state dict, so a loaded model
 never recomputes it (and cannot get a different one on another machine).
 
-**Models.** :class:`SampledMeshAutoencoder` is what CoMA and Neural3DMM share: one
+**Models.** :class:`HierarchicalMeshAutoencoder` is what the baselines on a fixed hierarchy
+share (CoMA, Neural3DMM, and MeshConv with its own vertex sampling, :mod:`.vertex_sampling`): one
 connectivity, the hierarchy of its template built in :meth:`build_context` (where the network,
-whose FC layers depend on the coarsest level's size, is created — so a fresh model has its
-parameters as soon as it knows its mesh, and a bundle's ``load_state_dict`` recreates them from
-the saved connectivity before filling them), and the baselines' normalization of §8.1: every
-mesh to zero mean and unit standard deviation as a whole (not per vertex, as the authors do,
-which §8.1 calls inappropriate for learning deformations).
+whose layers depend on the levels' sizes, is created — so a fresh model has its parameters as
+soon as it knows its mesh, and a bundle's ``load_state_dict`` recreates them from the saved
+hierarchy before filling them), and the baselines' normalization of §8.1: every mesh to zero
+mean and unit standard deviation as a whole (not per vertex, as the authors do, which §8.1 calls
+inappropriate for learning deformations). :class:`SampledMeshAutoencoder` adds this module's QEM
+hierarchy (CoMA, Neural3DMM).
 """
 
 from __future__ import annotations
@@ -62,7 +64,7 @@ from meshae.utils.cache import NpzCache, content_hash
 
 __all__ = [
     "MeshHierarchy", "mesh_hierarchy", "decimate_to_vertex_count", "upsampling_weights", "barycentric_weights",
-    "mesh_edges", "Resampling", "SampledMeshAutoencoder", "MIN_LEVEL_VERTICES", "SAMPLING_CACHE_VERSION",
+    "mesh_edges", "Resampling", "HierarchicalMeshAutoencoder", "SampledMeshAutoencoder", "MIN_LEVEL_VERTICES", "SAMPLING_CACHE_VERSION",
 ]
 
 SAMPLING_CACHE_VERSION = 1
@@ -411,25 +413,35 @@ class Resampling(nn.Module):
         return f"rows={self.n_out}, per_row={self.k}, dim={self.dim}"
 
 
-class SampledMeshAutoencoder(StandardizedMeshAutoencoder):
-    """What CoMA and Neural3DMM share (module docstring): one connectivity, the sampling hierarchy
-    of its template, whole-mesh standardization (§8.1). Subclasses create their layers in
+class HierarchicalMeshAutoencoder(StandardizedMeshAutoencoder):
+    """What the baselines on a fixed sampling hierarchy share (CoMA, Neural3DMM, MeshConv): one
+    connectivity, a hierarchy of its template computed in :meth:`build_context` (where the
+    network, whose size depends on the hierarchy, is created — so a fresh model has its
+    parameters as soon as it knows its mesh, and a bundle's ``load_state_dict`` recreates them
+    from the saved hierarchy before filling them), whole-mesh standardization (§8.1).
+    Subclasses say how the hierarchy is computed and restored, create their layers in
     :meth:`build_network` and may keep more per-connectivity arrays (:meth:`context_arrays`).
 
     Args:
         n_vertices: ``n`` of the connectivity.
-        latent_dim: ``hr``.
-        downsampling_factors: decimation factor per level (CoMA / Neural3DMM: ``[4, 4, 4, 4]``).
+        latent_dim: the model's code size parameter (``hr``, or per kept vertex for MeshConv).
     """
 
     per_connectivity = True
     input_kind = "irregular"
 
-    def __init__(self, n_vertices: int, latent_dim: int, downsampling_factors: Sequence[float] = (4, 4, 4, 4)):
+    def __init__(self, n_vertices: int, latent_dim: int):
         super().__init__(latent_dim, n_vertices)
-        self.downsampling_factors = _check_factors(downsampling_factors)
-        self.hierarchy: MeshHierarchy | None = None
+        self.hierarchy: Any = None
         self._restored: dict[str, Any] | None = None
+
+    def compute_hierarchy(self, info: ConnectivityInfo) -> Any:  # pragma: no cover - abstract
+        """The hierarchy of ``info``'s template (an object with ``to_arrays()``)."""
+        raise NotImplementedError
+
+    def restore_hierarchy(self, arrays: Mapping[str, Any], info: ConnectivityInfo) -> Any:  # pragma: no cover - abstract
+        """The hierarchy saved in ``arrays``; raises ``ValueError`` when it does not fit ``info``."""
+        raise NotImplementedError
 
     # ----------------------------------------------------------------- context
 
@@ -442,14 +454,7 @@ class SampledMeshAutoencoder(StandardizedMeshAutoencoder):
         restored, self._restored = self._restored, None
         if restored is not None and self._holds(restored):
             return  # loading this model's own state (e.g. resuming): keep the layers, and the optimizer's hold on them
-        if restored is not None:
-            hierarchy = MeshHierarchy.from_arrays(restored)
-            if hierarchy.sizes[0] != info.n_vertices or hierarchy.factors != self.downsampling_factors:
-                raise ValueError(f"the saved sampling hierarchy (sizes {hierarchy.sizes}, factors {list(hierarchy.factors)}) "
-                                 f"does not fit {info.key!r} ({info.n_vertices} vertices, factors "
-                                 f"{list(self.downsampling_factors)})")
-        else:
-            hierarchy = mesh_hierarchy(info.template, info.faces, self.downsampling_factors)
+        hierarchy = self.compute_hierarchy(info) if restored is None else self.restore_hierarchy(restored, info)
         self.hierarchy = hierarchy
         self.build_network(hierarchy, restored or {})
 
@@ -466,7 +471,7 @@ class SampledMeshAutoencoder(StandardizedMeshAutoencoder):
                 return False
         return True
 
-    def build_network(self, hierarchy: MeshHierarchy, restored: Mapping[str, Any]) -> None:  # pragma: no cover - abstract
+    def build_network(self, hierarchy: Any, restored: Mapping[str, Any]) -> None:  # pragma: no cover - abstract
         """Create the layers for ``hierarchy`` (as submodules, so that loading finds them);
         ``restored`` holds what :meth:`context_arrays` saved, when loading."""
         raise NotImplementedError
@@ -489,7 +494,7 @@ class SampledMeshAutoencoder(StandardizedMeshAutoencoder):
         finally:
             self._restored = None
 
-    def _require_context(self) -> MeshHierarchy:
+    def _require_context(self) -> Any:
         if self.hierarchy is None:
             raise RuntimeError(f"{type(self).__name__} has no mesh yet: call add_connectivity(ConnectivityInfo(...)) "
                                "with the template of its connectivity first")
@@ -504,3 +509,28 @@ class SampledMeshAutoencoder(StandardizedMeshAutoencoder):
     def decode(self, latent: torch.Tensor, key: str | None = None) -> torch.Tensor:
         self._require_context()
         return self.network.decode(latent)
+
+
+class SampledMeshAutoencoder(HierarchicalMeshAutoencoder):
+    """CoMA's and Neural3DMM's base: the QEM sampling hierarchy of the template (module docstring).
+
+    Args:
+        n_vertices: ``n`` of the connectivity.
+        latent_dim: ``hr``.
+        downsampling_factors: decimation factor per level (CoMA / Neural3DMM: ``[4, 4, 4, 4]``).
+    """
+
+    def __init__(self, n_vertices: int, latent_dim: int, downsampling_factors: Sequence[float] = (4, 4, 4, 4)):
+        super().__init__(n_vertices, latent_dim)
+        self.downsampling_factors = _check_factors(downsampling_factors)
+
+    def compute_hierarchy(self, info: ConnectivityInfo) -> MeshHierarchy:
+        return mesh_hierarchy(info.template, info.faces, self.downsampling_factors)
+
+    def restore_hierarchy(self, arrays: Mapping[str, Any], info: ConnectivityInfo) -> MeshHierarchy:
+        hierarchy = MeshHierarchy.from_arrays(arrays)
+        if hierarchy.sizes[0] != info.n_vertices or hierarchy.factors != self.downsampling_factors:
+            raise ValueError(f"the saved sampling hierarchy (sizes {hierarchy.sizes}, factors {list(hierarchy.factors)}) "
+                             f"does not fit {info.key!r} ({info.n_vertices} vertices, factors "
+                             f"{list(self.downsampling_factors)})")
+        return hierarchy

@@ -1,11 +1,12 @@
-"""Seconds per training epoch of the CoMA and Neural3DMM baselines on GALLOP animals, through the
+"""Seconds per training epoch of the CoMA, Neural3DMM and MeshConv baselines on GALLOP animals, through the
 shared loop (one model per animal, §8.1), printed beside Table 8.10's per-epoch runtimes. Prints;
 not a test.
 
 Table 8.10 (Nvidia A100) lists only the thesis's own models, for one joint model on all of GALLOP:
 spatial CoSMA 19.2 s, spectral CoSMA 14.1 s, CCLB-AE 9.7 s per epoch; it gives no baseline
 runtime. A baseline's GALLOP epoch is the sum of its per-animal epochs (``--animals horse camel
-elephant`` prints that sum).
+elephant`` prints that sum). A model's ``max_vertices`` (MeshConv: not the elephant, as in the
+thesis) skips the larger animals; the line says so.
 
     .venv/bin/python benchmarks/bench_baselines_epoch.py                      # horse, both models, CPU
     .venv/bin/python benchmarks/bench_baselines_epoch.py --coma-backends sparse pyg --epochs 1
@@ -76,7 +77,7 @@ def _time_epochs(name: str, member, overrides: list[str], epochs: int, threads: 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--animals", nargs="+", default=["horse"])
-    parser.add_argument("--models", nargs="+", default=["coma", "neural3dmm"])
+    parser.add_argument("--models", nargs="+", default=["coma", "neural3dmm", "meshconv"])
     parser.add_argument("--coma-backends", nargs="+", default=["sparse"], help="sparse and/or pyg")
     parser.add_argument("--epochs", type=int, default=3, help="timed epochs (the first one reported apart)")
     parser.add_argument("--threads", type=int, default=2)
@@ -94,6 +95,11 @@ def main() -> None:
         for overrides in variants:
             label = name + (f" ({overrides[0].split('=')[1]})" if overrides else "")
             for member in members:
+                limit = compose_config([f"model={name}"]).model.get("max_vertices")
+                if limit is not None and member.sequence.n_vertices > limit:
+                    print(f"{label:22s} {member.name:9s} not run: {member.sequence.n_vertices:,d} vertices > "
+                          f"model.max_vertices = {limit:,d}", flush=True)
+                    continue
                 r = _time_epochs(name, member, overrides, args.epochs, args.threads, args.device)
                 totals[label] = totals.get(label, 0.0) + r["epoch"]
                 print(f"{label:22s} {member.name:9s} {r['parameters']:>10,d} {r['frames']:>6d} {r['batch']:>5d} "

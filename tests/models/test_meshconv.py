@@ -246,3 +246,4 @@ def test_config_composes_and_the_size_limit_drops_large_connectivities(syn):
     cfg.model.max_vertices = 100
     with pytest.raises(ValueError, match="no connectivity"):
         _within_size_limit(cfg, members)
+

@@ -20,6 +20,9 @@ Evaluation order (hand-written because no library has this layer): the neighbour
 once, ``(n_out, N, B·C_in)``, contracted with the coefficients in one batched product to
 ``(n_out, M, B·C_in)``, then with the basis in one matrix product — never forming the per-vertex
 kernels ``W_{i,j}`` (``n_out · N · C_out · C_in`` numbers). Features are node-major ``(n, B, C)``.
+Applying the basis first on the up-sampling layers (``(n_in, M, B·C_out)``, then a coefficient-
+weighted sum over the field slots) needs 3-4x fewer multiply-adds in the horse's decoder but
+was measured 1.4x slower per training step: its per-slot gathers are memory-bound.
 """
 
 from __future__ import annotations

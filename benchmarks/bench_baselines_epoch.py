@@ -1,4 +1,4 @@
-"""Seconds per training epoch of the CoMA, Neural3DMM and MeshConv baselines on GALLOP animals, through the
+"""Seconds per training epoch of the CoMA, Neural3DMM, MeshConv and SubdivNet-AE baselines on GALLOP animals, through the
 shared loop (one model per animal, §8.1), printed beside Table 8.10's per-epoch runtimes. Prints;
 not a test.
 
@@ -27,7 +27,7 @@ import time
 import torch
 
 from meshae.datasets.gallop import load_gallop
-from meshae.models import build_model
+from meshae.models import build_model, model_class
 from meshae.paths import shared_data_dir
 from meshae.run.config import compose_config
 from meshae.run.steps import model_kwargs, to_plain, train_settings
@@ -37,11 +37,22 @@ from meshae.training import train_model
 TABLE_8_10 = {"spatial CoSMA": 19.2, "spectral CoSMA": 14.1, "CCLB-AE": 9.7}  # s per GALLOP epoch, A100
 
 
-def _members(animals):
+def _members(animals, with_sr: bool):
     cfg = compose_config(["dataset=gallop"])
     sequences = load_gallop(shared_data_dir() / "gallop", animals=animals)
     normalization = cfg.dataset.normalization
-    return collection_members(normalize_sequences(sequences, mode=normalization.mode, method=normalization.method))
+    semiregular = None
+    if with_sr:  # the SubdivNet-AE reads the SR remeshing of the main job (snakemake -c2 table_8_2 prepares it)
+        from pathlib import Path
+
+        from meshae.remesh.collection import load_sr_collection
+
+        path = Path(cfg.paths.prepared_sr)
+        if not (path / "index.json").exists():
+            raise SystemExit(f"{path}: no SR collection of GALLOP; run the main job's prepare_sr first")
+        semiregular = load_sr_collection(path)
+    return collection_members(normalize_sequences(sequences, mode=normalization.mode, method=normalization.method),
+                              semiregular)
 
 
 def _time_epochs(name: str, member, overrides: list[str], epochs: int, threads: int, device: str) -> dict:
@@ -49,10 +60,11 @@ def _time_epochs(name: str, member, overrides: list[str], epochs: int, threads: 
     resolved = to_plain(cfg)
     settings = train_settings({**resolved, "train": {**resolved["train"], "threads": threads, "progress": False,
                                                      "device": device, "checkpoint_every": 0}})
-    frames = member.inputs("irregular", "train")
-    model = build_model(cfg.model.arch, member.sequence.n_vertices, cfg.model.latent_dim, **model_kwargs(cfg))
+    kind = model_class(cfg.model.arch).input_kind
+    frames = member.inputs(kind, "train")
+    model = build_model(cfg.model.arch, frames.shape[1], cfg.model.latent_dim, **model_kwargs(cfg))
     began = time.perf_counter()
-    model.add_connectivity(member.connectivity("irregular"))
+    model.add_connectivity(member.connectivity(kind))
     context = time.perf_counter() - began
     stamps, cpu = [], []
 
@@ -71,20 +83,21 @@ def _time_epochs(name: str, member, overrides: list[str], epochs: int, threads: 
     rest_cpu = (cpu[-1] - cpu[0]) / (len(cpu) - 1) if later else cpu[0] - began_cpu
     return {"parameters": sum(p.numel() for p in model.parameters()), "frames": len(frames), "context": context,
             "first": first, "epoch": rest, "cpu": rest_cpu, "batch": settings.batch_size,
-            "sizes": model.hierarchy.sizes, "device": str(next(model.parameters()).device)}
+            "sizes": model.hierarchy.sizes if getattr(model, "hierarchy", None) is not None else f"SR mesh, {frames.shape[1]} V",
+            "device": str(next(model.parameters()).device)}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--animals", nargs="+", default=["horse"])
-    parser.add_argument("--models", nargs="+", default=["coma", "neural3dmm", "meshconv"])
+    parser.add_argument("--models", nargs="+", default=["coma", "neural3dmm", "meshconv", "subdivnet"])
     parser.add_argument("--coma-backends", nargs="+", default=["sparse"], help="sparse and/or pyg")
     parser.add_argument("--epochs", type=int, default=3, help="timed epochs (the first one reported apart)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--device", default="cpu")
     args = parser.parse_args()
 
-    members = _members(args.animals)
+    members = _members(args.animals, with_sr="subdivnet" in args.models)
     print(f"torch {torch.__version__}, {args.threads} thread(s), device {args.device}"
           + (f" ({torch.cuda.get_device_name()})" if args.device.startswith("cuda") else ""))
     print(f"{'model':22s} {'animal':9s} {'params':>10s} {'frames':>6s} {'batch':>5s} {'context s':>9s} "

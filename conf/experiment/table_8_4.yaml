@@ -7,4 +7,4 @@ table:
   name: table_8_4
   title: "Table 8.4 on BEAMS (thesis: TRUCK)"
   include_thesis_models: true
-  models: [pca, fc_ae, patch_pca, cclb_ae_beams]
+  models: [pca, fc_ae, patch_pca, coma, neural3dmm, subdivnet, meshconv, cclb_ae_beams]  # baselines: one model per component (the thesis has none on TRUCK)

@@ -96,6 +96,11 @@ def test_stage_hashes_change_only_with_what_the_stage_depends_on():
     assert changed(["dataset.shape_key=[alpha]"]) == {"evaluate"}
     assert changed(["train.progress=false", "train.threads=2", "paths.results=/elsewhere"]) == set()
     assert changed(["table.title=other"]) == {"table"}
+    # settings that change nothing keep the hashes of the runs made before their keys existed
+    assert changed(["train.lr_decay_every=55"]) == set()  # lr_decay 1.0: a constant rate
+    assert changed(["model.max_vertices=null"]) == set()
+    assert changed(["train.lr_decay=0.7", "train.lr_decay_every=55"]) == {"train", "evaluate"}
+    assert changed(["model.max_vertices=100"]) == {"train", "evaluate"}
 
 
 def test_flatten_for_mlflow_params():

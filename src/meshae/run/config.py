@@ -163,8 +163,12 @@ def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
         for section, keys in _COSMETIC.items():
             for key in keys:
                 plain[section].pop(key, None)
-        if plain["model"].get("max_vertices") is None:  # unset: the hashes of the runs before the key existed
+        # settings that change nothing leave the hash as it was before their keys existed
+        if plain["model"].get("max_vertices") is None:
             plain["model"].pop("max_vertices", None)
+        if plain["train"].get("lr_decay", 1.0) == 1.0 or not plain["train"].get("lr_decay_every", 0):
+            plain["train"].pop("lr_decay", None)  # a constant learning rate
+            plain["train"].pop("lr_decay_every", None)
         if plain["model"].get("closed_form"):  # epochs, lr, batches do not enter a closed-form fit
             plain["train"] = {"device": plain["train"]["device"]}
             if not plain["model"].get("seed_independent"):

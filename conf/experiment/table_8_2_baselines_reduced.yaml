@@ -2,8 +2,8 @@
 # REDUCED setting of Table 8.2 for the fixed-connectivity baselines (not the thesis setting): 50
 # epochs instead of the papers' 300 (the thesis gives no baseline schedule), one seed, one model
 # per animal. On one CPU core per job (benchmarks/bench_baselines_epoch.py, s/epoch horse / camel /
-# elephant): CoMA 1.0 / 3.5 / 7.3, Neural3DMM 1.9 / 6.2 / 20.9, MeshConv 24 / ~60 / not run.
-# The thesis setting is `snakemake -c2 table_8_2` (300 epochs, 3 seeds).
+# elephant): CoMA 1.0 / 3.5 / 7.3, Neural3DMM 1.9 / 6.2 / 20.9, MeshConv 24 / 67 / not run;
+# SubdivNet-AE (SR meshes): ~15 per animal. The thesis setting is `snakemake -c2 table_8_2` (300 epochs, 3 seeds).
 defaults:
   - override /dataset: gallop
 model:
@@ -14,7 +14,7 @@ table:
   thesis_table: "8.2"
   title: "Table 8.2, baselines in a REDUCED setting (50 epochs, 1 seed; papers: 300 epochs; thesis: 3 seeds)"
   datasets: [gallop]
-  models: [coma, neural3dmm, meshconv]
+  models: [coma, neural3dmm, subdivnet, meshconv]
   seeds: [0]
   columns: [horse, camel, elephant]
   include_thesis_models: false

@@ -45,9 +45,11 @@ Where we differ, and why:
 * Loss and optimizer: the shared loop's Adam on the vertex-wise MSE of eq. (2.3); the paper
   trains with an L1 loss, SGD with momentum 0.9 (PyTorch port: Adam, no weight decay), learning
   rate 8e-3 decayed by 0.99 per epoch, batch 16, 300 epochs. The thesis says nothing of its
-  baseline optimizers. The loop has no decay schedule, and a constant 8e-3 does not converge on
-  the GALLOP horse (test RecErr 76.8 after 100 epochs, 16.7 at 1e-3, mean shape 108.7), so
-  ``conf/model/coma.yaml`` trains at 1e-3 with the paper's batch size and epochs.
+  baseline optimizers. On the GALLOP horse (seed 0, mean shape 108.7) a constant 8e-3 does not
+  converge (test RecErr 76.8 after 100 epochs), the paper's schedule — 8e-3 × 0.99 per epoch
+  (``train.lr_decay=0.99``, ``lr_decay_every=1``), 300 epochs — gives 12.4, and a constant 1e-3
+  gives 16.7 after 100 and 7.57 after 300 epochs (thesis 3.2 ± 0.3), so ``conf/model/coma.yaml``
+  trains at a constant 1e-3 with the paper's batch size and epochs.
 * Initialization: the whole ``(K, C_in, C_out)`` filter Xavier-uniform as the port does (a
   bound ``sqrt(6 / (C_in C_out + K C_out))``). torch_geometric's own per-term Glorot bound is
   about three times larger; with it, 500 steps on bent SYN triangles ended above the mean

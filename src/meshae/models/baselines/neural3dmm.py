@@ -40,9 +40,10 @@ Where we differ, and why:
 * Normalization (§8.1), loss and optimizer as for CoMA (:mod:`.coma`): whole-mesh
   standardization; the shared loop's Adam on the MSE of eq. (2.3) (the authors: L1 loss, Adam
   1e-3 decayed by 0.99 per epoch, weight decay 5e-5, batch 16, 300 epochs — the thesis gives no
-  baseline settings; ``conf/model/neural3dmm.yaml`` keeps lr, weight decay, batch and epochs, the
-  loop having no decay: a constant 1e-3, weight decay 0, reaches test RecErr 12.5 on the GALLOP
-  horse after 60 epochs, mean shape 108.7).
+  baseline settings; ``conf/model/neural3dmm.yaml`` keeps lr, weight decay, batch and epochs at a
+  constant rate — the decay is expressible, ``train.lr_decay=0.99``, ``lr_decay_every=1``, but was
+  not measured here: on the GALLOP horse (mean shape 108.7) a constant 1e-3 reaches test RecErr
+  12.5 after 60 epochs (weight decay 0) and 6.92 after 300 (weight decay 5e-5, seed 0; thesis 4.7 ± 0.1)).
 """
 
 from __future__ import annotations

@@ -18,7 +18,7 @@ train:  # the paper's batch size and epochs; the thesis gives no optimizer setti
   # Paper: lr 8e-3 decayed by 0.99 per epoch (SGD with momentum 0.9; the PyTorch port sw-gong/coma:
   # Adam, no weight decay), batch 16, 300 epochs, L1 loss (ours: the loop's MSE, eq. 2.3). GALLOP
   # horse, seed 0 (mean shape: 108.7): constant 8e-3, 100 epochs: test RecErr 76.8; the paper's
-  # 8e-3 x 0.99 per epoch (+train.lr_decay=0.99 +train.lr_decay_every=1), 300 epochs: 12.4;
+  # 8e-3 x 0.99 per epoch (model.train.lr=8e-3 train.lr_decay=0.99 train.lr_decay_every=1), 300 epochs: 12.4;
   # constant 1e-3: 16.7 after 100, 7.57 after 300 epochs (thesis 3.2 ± 0.3). Hence 1e-3.
   lr: 1.0e-3
   weight_decay: 0.0

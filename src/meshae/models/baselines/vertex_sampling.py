@@ -90,7 +90,14 @@ def neighbor_table(distance: sp.csr_matrix, pad: int) -> np.ndarray:
     return table
 
 
+_GREEDY_KERNEL = None
+
+
 def _greedy_kernel():
+    """The compiled greedy selection (numba; compiled once per process, cached on disk)."""
+    global _GREEDY_KERNEL
+    if _GREEDY_KERNEL is not None:
+        return _GREEDY_KERNEL
     from meshae.utils.numba_cache import use_repository_numba_cache
 
     use_repository_numba_cache()
@@ -110,6 +117,7 @@ def _greedy_kernel():
                 is_center[v] = True
         return is_center
 
+    _GREEDY_KERNEL = select
     return select
 
 

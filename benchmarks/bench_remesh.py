@@ -34,20 +34,28 @@ def _load_config(name: str):
 
 
 def _sinkhorn_step_times(points: list[int], blur: float, scaling: float, repeats: int) -> None:
+    """Forward + backward of the debiased Sinkhorn divergence, our numba kernels beside geomloss's
+    tensorized backend (the reference) in the same run, with the relative difference of the values."""
     from meshae.remesh.losses import SinkhornLoss
 
-    loss = SinkhornLoss(blur=blur, scaling=scaling)
+    backends = {name: SinkhornLoss(blur=blur, scaling=scaling, backend=name) for name in ("numba", "tensorized")}
     generator = torch.Generator().manual_seed(0)
-    print(f"Sinkhorn (geomloss, backend={loss.backend}, blur={blur}, scaling={scaling}), forward+backward:")
+    print(f"Sinkhorn (blur={blur}, scaling={scaling}), forward+backward, best of {repeats}: numba (ours) | geomloss tensorized")
     for n in points:
         x = (torch.rand(n, 3, generator=generator) * 2 - 1).requires_grad_()
         y = torch.rand(n, 3, generator=generator) * 2 - 1
-        times = []
-        for _ in range(repeats):
-            began = time.perf_counter()
-            loss(x, y).backward()
-            times.append(time.perf_counter() - began)
-        print(f"  {n:>5} vs {n:<5} points: {min(times):.3f} s (best of {repeats})")
+        best, values = {}, {}
+        for name, loss in backends.items():
+            times = []
+            for _ in range(repeats):
+                began = time.perf_counter()
+                value = loss(x, y)
+                value.backward()
+                times.append(time.perf_counter() - began)
+            best[name], values[name] = min(times), float(value.detach())
+        print(f"  {n:>5} vs {n:<5} points: {best['numba']:.3f} s | {best['tensorized']:.3f} s "
+              f"({best['tensorized'] / best['numba']:.1f}x), values differ by "
+              f"{abs(values['numba'] - values['tensorized']) / abs(values['tensorized']):.1e} (relative)")
 
 
 def bench_shape(shape: str, l3_iterations: int | None, l4_iterations: int | None) -> dict[str, float]:
@@ -76,7 +84,7 @@ def bench_shape(shape: str, l3_iterations: int | None, l4_iterations: int | None
         times[name] = time.perf_counter() - began
         return value
 
-    base_vertices, base_faces = timed("coarsen", _coarsen, vertices, faces, config.coarsen)
+    base_vertices, base_faces, _, _ = timed("coarsen", _coarsen, vertices, faces, config.coarsen)
     sr = timed("subdivide", subdivide, base_vertices, base_faces, config.start_level)
     target = timed("fit target (samples)", FitTarget, vertices, faces, config.pool_size, config.seed)
     if stages[0].loss == "geodesic_chamfer":
@@ -101,11 +109,14 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--shapes", nargs="+", default=["horse", "elephant"], choices=["horse", "camel", "elephant"])
     parser.add_argument("--l3-iterations", type=int, default=None, help="override the configured L3 iterations")
     parser.add_argument("--l4-iterations", type=int, default=None, help="override the configured L4 iterations")
-    parser.add_argument("--ot-points", type=int, nargs="+", default=[500, 1000, 2000])
+    parser.add_argument("--ot-points", type=int, nargs="+", default=[1000, 3000])
     parser.add_argument("--ot-only", action="store_true", help="only the Sinkhorn step timing")
     parser.add_argument("--threads", type=int, default=1, help="torch CPU threads (1 is fastest on a busy 2-core box)")
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
+    from meshae.remesh.sinkhorn import set_threads
+
+    set_threads(args.threads)
     print(f"torch {torch.__version__}, {args.threads} thread(s), load average {os.getloadavg()[0]:.2f} "
           f"on {os.cpu_count()} CPUs, CUDA {'yes' if torch.cuda.is_available() else 'no'}")
     _sinkhorn_step_times(args.ot_points, blur=0.01, scaling=0.5, repeats=2)

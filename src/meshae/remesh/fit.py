@@ -61,7 +61,7 @@ class FitConfig:
     ot_points: int = 1000  # OT: surface samples per mesh and step
     ot_blur: float = 0.01
     ot_scaling: float = 0.5
-    ot_backend: str = "auto"
+    ot_backend: str = "auto"  # meshae.remesh.losses.SinkhornLoss: numba on CPU, geomloss on CUDA
     patience: int = 150
     min_improvement: float = 1e-3
     smoothing: float = 0.05
@@ -144,13 +144,19 @@ def fit_vertices(
     vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: FitConfig
 ) -> FitResult:
     """Optimize offsets ζ of ``vertices`` (fixed ``faces``) against ``target``, eqs. (6.14)–(6.18)."""
-    previous_threads = torch.get_num_threads()
+    import numba
+
+    from meshae.remesh.sinkhorn import set_threads
+
+    previous_threads, previous_numba = torch.get_num_threads(), numba.get_num_threads()
     if config.torch_threads:
         torch.set_num_threads(int(config.torch_threads))
+        set_threads(config.torch_threads)  # the OT kernels of the numba backend
     try:
         return _fit(vertices, faces, target, config)
     finally:
         torch.set_num_threads(previous_threads)
+        numba.set_num_threads(previous_numba)
 
 
 def _fit(vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: FitConfig) -> FitResult:

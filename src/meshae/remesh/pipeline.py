@@ -250,7 +250,7 @@ class SequenceRemeshing:
 
 # --------------------------------------------------------------------------- code version / cache key
 
-_CODE_FILES = ("coarsen.py", "subdivide.py", "fit.py", "losses.py", "regularizers.py", "project.py", "parametrize.py", "pipeline.py")
+_CODE_FILES = ("coarsen.py", "_coarsen_kernels.py", "subdivide.py", "fit.py", "losses.py", "sinkhorn.py", "regularizers.py", "project.py", "parametrize.py", "pipeline.py")
 
 
 def code_version() -> str:

@@ -82,3 +82,21 @@ def test_divergent_steps_are_undone_and_bad_settings_rejected(sphere_target):
         FitConfig.from_mapping({"loss": "chamfer", "learning_rate": 1.0})
     with pytest.raises(ValueError, match="NaN"):
         fit_vertices(np.full((6, 3), np.nan), OCTAHEDRON_F, target, FitConfig(iterations=1))
+
+
+def test_vertex_samples_fit_the_sphere_and_ignore_unreferenced_vertices():
+    """ir_samples="vertices": the irregular side's chamfer samples are its (referenced) vertices."""
+    sphere = trimesh.creation.icosphere(4)
+    vertices = np.vstack([sphere.vertices, [[10.0, 10.0, 10.0]]])  # an unreferenced vertex far away
+    target = FitTarget(vertices, sphere.faces, pool_size=40_000, seed=0)
+    assert len(target.used_vertices) == len(sphere.vertices)
+    sr = subdivide(OCTAHEDRON_V, OCTAHEDRON_F, 3)
+    config = FitConfig(loss="chamfer", iterations=150, n_samples=2000, ir_samples="vertices", torch_threads=1)
+    fitted, _ = fit_semiregular(sr, target, config)
+    after = mesh_chamfer_distance((fitted.vertices, fitted.faces), (sphere.vertices, sphere.faces), n_samples=5000)
+    before = mesh_chamfer_distance((sr.vertices, sr.faces), (sphere.vertices, sphere.faces), n_samples=5000)
+    assert after < before / 30
+    radius = np.linalg.norm(fitted.vertices, axis=1)
+    assert 0.95 < radius.min() and radius.max() < 1.01
+    with pytest.raises(ValueError, match="ir_samples"):
+        FitConfig(ir_samples="faces")

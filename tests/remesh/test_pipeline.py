@@ -179,3 +179,22 @@ def test_gallop_reference_pose_is_a_template_of_the_sequence(shared_data):
     assert reference.shape == (8431, 3)
     with pytest.raises(MeshDataError, match="does not share"):
         gallop_reference_pose(shared_data / "gallop", "horse", data["faces"][::-1])
+
+
+def test_stages_may_share_a_level_and_levels_must_rise_by_at_most_one():
+    stages = {**TINY["stages"], "polish": {"level": 3, "loss": "chamfer", "iterations": 5, "n_samples": 500,
+                                           "ir_samples": "vertices", "torch_threads": 1}}
+    config = RemeshConfig.from_mapping({**TINY, "stages": stages})
+    assert config.levels == (2, 3, 3) and config.final_level == 3
+    assert [stage.loss for stage in config.stages] == ["chamfer", "ot", "chamfer"]
+    assert RemeshConfig.from_mapping(config.to_dict()) == config
+    assert RemeshConfig.from_mapping(TINY).stage_levels is None  # consecutive levels keep the old identity
+    with pytest.raises(ValueError, match="rising by 0 or 1"):
+        RemeshConfig.from_mapping({**TINY, "stages": {**TINY["stages"], "ot": {**TINY["stages"]["ot"], "level": 4}}})
+    with pytest.raises(ValueError, match="every stage a level"):
+        RemeshConfig.from_mapping({**TINY, "stages": {**stages, "polish": {"loss": "chamfer"}}})
+    sphere = trimesh.creation.icosphere(3)
+    result = remesh_mesh(sphere.vertices, sphere.faces, config, use_cache=False)
+    assert result.sr.level == 3 and check_semiregular(result.sr) == []
+    assert set(result.histories) == {"fit_level2_chamfer", "fit_level3_ot", "fit_level3_chamfer"}
+    assert len(result.histories["fit_level3_chamfer"]["total"]) == 5

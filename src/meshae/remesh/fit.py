@@ -35,6 +35,7 @@ from meshae.remesh.subdivide import SemiRegularMesh
 __all__ = ["FitConfig", "FitTarget", "FitResult", "fit_vertices", "fit_semiregular", "LOSSES"]
 
 LOSSES = ("chamfer", "geodesic_chamfer", "ot")
+IR_SAMPLES = ("surface", "vertices")
 
 
 @dataclass(frozen=True)
@@ -55,6 +56,10 @@ class FitConfig:
     w_boundary: float = 0.0
     edge_target_length: float = 0.0
     n_samples: int = 5000  # chamfer: surface samples per mesh and step
+    # chamfer: the irregular side's samples are area-uniform surface points ("surface", (6.5)) or
+    # the irregular vertices ("vertices"): Table 7.1's error sums over vertices, so this weights
+    # the fit as the error does (dense regions such as ears and hooves count by their vertices)
+    ir_samples: str = "surface"
     n_boundary_samples: int = 1000
     t_geod: float = 0.2  # eq. (6.8) threshold, in the fitting coordinates ([-1, 1] in the pipeline)
     n_landmarks: int = 256
@@ -73,6 +78,8 @@ class FitConfig:
     def __post_init__(self) -> None:
         if self.loss not in LOSSES:
             raise ValueError(f"FitConfig.loss must be one of {LOSSES}, got {self.loss!r}")
+        if self.ir_samples not in IR_SAMPLES:
+            raise ValueError(f"FitConfig.ir_samples must be one of {IR_SAMPLES}, got {self.ir_samples!r}")
         for name in ("iterations", "n_samples", "ot_points", "n_boundary_samples", "patience"):
             if int(getattr(self, name)) < 1:
                 raise ValueError(f"FitConfig.{name} must be a positive integer, got {getattr(self, name)}")
@@ -109,6 +116,7 @@ class FitTarget:
         points, face_ids, barycentric = sample_surface(self.vertices, self.faces, pool_size, seed=seed)
         self.pool = points
         self.pool_vertex = self.faces[face_ids, np.argmax(barycentric, axis=1)]
+        self.used_vertices = np.unique(self.faces)  # the vertex samples of ``ir_samples="vertices"``
         self.boundary_edges = boundary_edges(self.faces)
         if len(self.boundary_edges):
             ends = self.vertices[self.boundary_edges]
@@ -177,7 +185,9 @@ def _fit(vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: Fit
         )
     geodesic = target.geodesic_weights(config.t_geod, config.n_landmarks) if config.loss == "geodesic_chamfer" else None
     sinkhorn = L.SinkhornLoss(config.ot_blur, config.ot_scaling, config.ot_backend) if config.loss == "ot" else None
-    pool = torch.as_tensor(target.pool, dtype=dtype, device=device)
+    by_vertex = config.ir_samples == "vertices" and config.loss != "ot"
+    pool_vertex = target.used_vertices if by_vertex else target.pool_vertex
+    pool = torch.as_tensor(target.vertices[pool_vertex] if by_vertex else target.pool, dtype=dtype, device=device)
     boundary_pool = torch.as_tensor(target.boundary_pool, dtype=dtype, device=device)
 
     start = torch.as_tensor(vertices, dtype=dtype, device=device)
@@ -214,7 +224,7 @@ def _fit(vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: Fit
                 break
             continue
         try:
-            terms = _objective(current, topology, sr_boundary, pool, boundary_pool, target, config,
+            terms = _objective(current, topology, sr_boundary, pool, pool_vertex, boundary_pool, config,
                                geodesic, sinkhorn, generator, subset)
         except L.NonFiniteGeometry:
             if undo_step():
@@ -255,7 +265,7 @@ def _fit(vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: Fit
     )
 
 
-def _objective(current, topology, sr_boundary, pool, boundary_pool, target, config, geodesic, sinkhorn, generator, subset):
+def _objective(current, topology, sr_boundary, pool, pool_vertex, boundary_pool, config, geodesic, sinkhorn, generator, subset):
     """The weighted terms of eqs. (6.14)–(6.18) at the current positions (one stochastic sample)."""
     if config.loss == "ot":
         sr_points, _, _ = L.sample_surface_points(current, topology.faces, config.ot_points, generator)
@@ -265,7 +275,7 @@ def _objective(current, topology, sr_boundary, pool, boundary_pool, target, conf
         sr_points, _, _ = L.sample_surface_points(current, topology.faces, config.n_samples, generator)
         ir_points, index = subset(pool, config.n_samples)
         if geodesic is not None:
-            distance = L.geodesic_chamfer_loss(ir_points, target.pool_vertex[index], sr_points, geodesic)
+            distance = L.geodesic_chamfer_loss(ir_points, pool_vertex[index], sr_points, geodesic)
         else:
             distance = L.chamfer_loss(ir_points, sr_points)
     terms = {"distance": distance}

@@ -110,8 +110,10 @@ class RemeshConfig:
     Attributes:
         coarsen: coarsening settings.
         start_level: level of the first subdivision (3 in the thesis).
-        stages: fitting stages in order; ``stages[k]`` runs at level ``start_level + k``
-            (thesis: chamfer at 3, OT at 4).
+        stages: fitting stages in order (thesis: chamfer at level 3, OT at level 4).
+        stage_levels: the level of each stage, non-decreasing from ``start_level`` in steps of 0
+            or 1 (a repeated level is a second stage on the same mesh, e.g. a polish after OT);
+            ``None``: consecutive, ``stages[k]`` at ``start_level + k``.
         project: project the final SR vertices onto the irregular surface (§7.2 iii), each onto
             its own part.
         degenerate: what to do with zero-area SR faces or NaN normals after the projection:
@@ -128,6 +130,7 @@ class RemeshConfig:
     coarsen: CoarsenSettings = field(default_factory=CoarsenSettings)
     start_level: int = 3
     stages: tuple[FitConfig, ...] = DEFAULT_STAGES
+    stage_levels: tuple[int, ...] | None = None
     project: bool = True
     normalize: bool = True
     pool_size: int = 200_000
@@ -143,10 +146,24 @@ class RemeshConfig:
             raise ValueError("RemeshConfig.stages must list at least one fitting stage")
         if self.degenerate not in DEGENERATE_MODES:
             raise ValueError(f"RemeshConfig.degenerate must be one of {DEGENERATE_MODES}, got {self.degenerate!r}")
+        if self.stage_levels is not None:
+            levels = [int(level) for level in self.stage_levels]
+            steps = np.diff([int(self.start_level)] + levels)
+            if len(levels) != len(self.stages) or levels[0] != int(self.start_level) or not np.isin(steps, (0, 1)).all():
+                raise ValueError(f"RemeshConfig.stage_levels: need one level per stage ({len(self.stages)}), starting at "
+                                 f"start_level {self.start_level} and rising by 0 or 1, got {levels}")
+            object.__setattr__(self, "stage_levels", tuple(levels))
+
+    @property
+    def levels(self) -> tuple[int, ...]:
+        """The level each stage runs at."""
+        if self.stage_levels is not None:
+            return self.stage_levels
+        return tuple(range(int(self.start_level), int(self.start_level) + len(self.stages)))
 
     @property
     def final_level(self) -> int:
-        return int(self.start_level) + len(self.stages) - 1
+        return self.levels[-1]
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> "RemeshConfig":
@@ -169,11 +186,13 @@ class RemeshConfig:
             if isinstance(stages, Mapping):
                 items = [dict(stage) for stage in stages.values()]
                 if all("level" in item for item in items):
-                    items.sort(key=lambda item: item["level"])
-                    levels = [item["level"] for item in items]
+                    items.sort(key=lambda item: item["level"])  # stable: stages of one level keep their order
+                    levels = [int(item["level"]) for item in items]
                     start = int(values.get("start_level", levels[0]))
                     if levels != list(range(start, start + len(levels))):
-                        raise ValueError(f"RemeshConfig.stages: levels must be consecutive from start_level {start}, got {levels}")
+                        values["stage_levels"] = tuple(levels)  # checked in __post_init__
+                elif any("level" in item for item in items):
+                    raise ValueError("RemeshConfig.stages: give every stage a level, or none")
                 stages = items
             values["stages"] = tuple(
                 FitConfig.from_mapping({k: v for k, v in dict(stage).items() if k != "level"}) for stage in stages
@@ -186,6 +205,7 @@ class RemeshConfig:
             "coarsen": dict(self.coarsen.__dict__),
             "start_level": int(self.start_level),
             "stages": [stage.to_dict() for stage in self.stages],
+            **({"stage_levels": list(self.stage_levels)} if self.stage_levels is not None else {}),
             "project": bool(self.project),
             "normalize": bool(self.normalize),
             "pool_size": int(self.pool_size),
@@ -682,11 +702,13 @@ def _run(mesh: Mesh, config: RemeshConfig, key: str, source: str | None) -> Reme
     timings["subdivide"] = time.perf_counter() - began
     target = FitTarget(ir_vertices, ir_faces, pool_size=config.pool_size, seed=config.seed)
     histories: dict[str, dict[str, np.ndarray]] = {}
-    for index, stage in enumerate(config.stages):
-        if index > 0:
+    for index, (stage, level) in enumerate(zip(config.stages, config.levels)):
+        while sr.level < level:
             sr = sr.refine()
         log.info("remesh %s: stage %d/%d, level %d, loss %s, at most %d steps", source or key[:12], index + 1, len(config.stages), sr.level, stage.loss, stage.iterations)  # progress-only
         name = f"fit_level{sr.level}_{stage.loss}"
+        if name in histories:  # a second stage of the same loss on one level
+            name = f"{name}_{index + 1}"
         try:
             sr, record = fit_semiregular(sr, target, stage)
         except ValueError as error:

@@ -18,6 +18,9 @@ degenerate: repair
 # ends farther from the input (sum of squared input-vertex distances), with a warning: the default
 # never does worse than no fitting (issue 11).
 unfitted_guard: true
+# Per part, undo a fitting stage after the first where its result (projected) lies farther from the
+# input than the stage's start: a later stage (OT, a polish) never makes the template worse.
+stage_guard: true
 start_level: 3
 coarsen:            # §6.1, meshae.remesh.coarsen.coarsen
   target_faces: 115           # k*

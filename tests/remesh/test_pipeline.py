@@ -198,3 +198,23 @@ def test_stages_may_share_a_level_and_levels_must_rise_by_at_most_one():
     assert result.sr.level == 3 and check_semiregular(result.sr) == []
     assert set(result.histories) == {"fit_level2_chamfer", "fit_level3_ot", "fit_level3_chamfer"}
     assert len(result.histories["fit_level3_chamfer"]["total"]) == 5
+
+
+def test_stage_guard_undoes_a_stage_that_moves_the_mesh_away_from_the_input():
+    """A second stage that only shrinks the mesh (a stiff edge term and no distance pull worth
+    the name) is undone by the stage guard; without the guard it stays and the error grows."""
+    sphere = trimesh.creation.icosphere(3)
+    shrink = {"level": 2, "loss": "chamfer", "iterations": 40, "n_samples": 200, "w_edge": 50.0, "lr": 0.5,
+              "torch_threads": 1}
+    stages = {"chamfer": TINY["stages"]["chamfer"], "shrink": shrink}
+    errors = {}
+    for guard in (True, False):
+        config = {**TINY, "stages": stages, "stage_guard": guard, "unfitted_guard": False}
+        result = remesh_mesh(sphere.vertices, sphere.faces, config, use_cache=False)
+        projection = trimesh.proximity.closest_point(trimesh.Trimesh(result.sr.vertices, result.sr.faces, process=False),
+                                                     sphere.vertices)
+        errors[guard] = float((projection[1] ** 2).sum())
+        if guard:
+            record = result.diagnostics["stage_guard"]["fit_level2_chamfer_2"]
+            assert record["parts_undone"] == [0] and record["sum_sq_fitted"][0] > record["sum_sq_start"][0]
+    assert errors[True] < errors[False] / 3

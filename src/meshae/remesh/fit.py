@@ -56,9 +56,10 @@ class FitConfig:
     w_boundary: float = 0.0
     edge_target_length: float = 0.0
     n_samples: int = 5000  # chamfer: surface samples per mesh and step
-    # chamfer: the irregular side's samples are area-uniform surface points ("surface", (6.5)) or
-    # the irregular vertices ("vertices"): Table 7.1's error sums over vertices, so this weights
-    # the fit as the error does (dense regions such as ears and hooves count by their vertices)
+    # chamfer: the irregular samples of the IR -> SR sum are area-uniform surface points ("surface",
+    # (6.5)) or the irregular vertices ("vertices"; the SR -> IR sum keeps surface samples): Table
+    # 7.1's error sums over vertices, so this weights the fit as the error does (dense regions such
+    # as ears and hooves count by their vertices)
     ir_samples: str = "surface"
     n_boundary_samples: int = 1000
     t_geod: float = 0.2  # eq. (6.8) threshold, in the fitting coordinates ([-1, 1] in the pipeline)
@@ -185,9 +186,8 @@ def _fit(vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: Fit
         )
     geodesic = target.geodesic_weights(config.t_geod, config.n_landmarks) if config.loss == "geodesic_chamfer" else None
     sinkhorn = L.SinkhornLoss(config.ot_blur, config.ot_scaling, config.ot_backend) if config.loss == "ot" else None
-    by_vertex = config.ir_samples == "vertices" and config.loss != "ot"
-    pool_vertex = target.used_vertices if by_vertex else target.pool_vertex
-    pool = torch.as_tensor(target.vertices[pool_vertex] if by_vertex else target.pool, dtype=dtype, device=device)
+    pool = torch.as_tensor(target.pool, dtype=dtype, device=device)
+    vertex_pool = torch.as_tensor(target.vertices[target.used_vertices], dtype=dtype, device=device)
     boundary_pool = torch.as_tensor(target.boundary_pool, dtype=dtype, device=device)
 
     start = torch.as_tensor(vertices, dtype=dtype, device=device)
@@ -224,7 +224,7 @@ def _fit(vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: Fit
                 break
             continue
         try:
-            terms = _objective(current, topology, sr_boundary, pool, pool_vertex, boundary_pool, config,
+            terms = _objective(current, topology, sr_boundary, pool, vertex_pool, boundary_pool, target, config,
                                geodesic, sinkhorn, generator, subset)
         except L.NonFiniteGeometry:
             if undo_step():
@@ -265,7 +265,8 @@ def _fit(vertices: np.ndarray, faces: np.ndarray, target: FitTarget, config: Fit
     )
 
 
-def _objective(current, topology, sr_boundary, pool, pool_vertex, boundary_pool, config, geodesic, sinkhorn, generator, subset):
+def _objective(current, topology, sr_boundary, pool, vertex_pool, boundary_pool, target, config, geodesic, sinkhorn,
+               generator, subset):
     """The weighted terms of eqs. (6.14)–(6.18) at the current positions (one stochastic sample)."""
     if config.loss == "ot":
         sr_points, _, _ = L.sample_surface_points(current, topology.faces, config.ot_points, generator)
@@ -273,11 +274,16 @@ def _objective(current, topology, sr_boundary, pool, pool_vertex, boundary_pool,
         distance = sinkhorn(sr_points, ir_points)
     else:
         sr_points, _, _ = L.sample_surface_points(current, topology.faces, config.n_samples, generator)
-        ir_points, index = subset(pool, config.n_samples)
-        if geodesic is not None:
-            distance = L.geodesic_chamfer_loss(ir_points, pool_vertex[index], sr_points, geodesic)
+        surface_points, index = subset(pool, config.n_samples)
+        if config.ir_samples == "vertices":  # vertices for the IR -> SR sum, surface samples for the other
+            ir_points, vertex_index = subset(vertex_pool, config.n_samples)
+            ir_vertex, reference = target.used_vertices[vertex_index], surface_points
         else:
-            distance = L.chamfer_loss(ir_points, sr_points)
+            ir_points, ir_vertex, reference = surface_points, target.pool_vertex[index], None
+        if geodesic is not None:
+            distance = L.geodesic_chamfer_loss(ir_points, ir_vertex, sr_points, geodesic, reference_ir=reference)
+        else:
+            distance = L.chamfer_loss(ir_points, sr_points, reference_ir=reference)
     terms = {"distance": distance}
     if config.w_boundary > 0:
         sr_boundary_points = L.sample_edge_points(current, sr_boundary, config.n_boundary_samples, generator)

@@ -111,8 +111,12 @@ def nearest_squared_distances(
                 torch.cdist(block, detached).argmin(dim=1) for block in query.detach().split(chunk)
             ])
     else:
-        tree = reference_tree if reference_tree is not None else cKDTree(reference.detach().cpu().numpy())
-        _, found = tree.query(query.detach().cpu().numpy(), k=1, workers=-1)
+        # a tree per call is built for a few thousand points: unbalanced, uncompacted trees build
+        # faster, and one worker beats scipy's thread pool below ~20k queries (measured: 4.3 vs 5.7 ms
+        # for 5k x 5k on this 2-core machine)
+        tree = reference_tree if reference_tree is not None else cKDTree(
+            reference.detach().cpu().numpy(), balanced_tree=False, compact_nodes=False)
+        _, found = tree.query(query.detach().cpu().numpy(), k=1, workers=1 if len(query) < 20_000 else -1)
         index = torch.as_tensor(found, dtype=torch.long, device=query.device)
     return ((query - reference[index]) ** 2).sum(-1), index
 
@@ -122,16 +126,20 @@ def chamfer_loss(
     points_sr: torch.Tensor,
     tree_ir: cKDTree | None = None,
     weights_ir: torch.Tensor | None = None,
+    reference_ir: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """Average chamfer distance, eqs. (6.5)–(6.7)::
 
-        d_C = 1/|S_IR| Σ_{x∈S_IR} min_{y∈S_SR} ||x-y||²  +  1/|S_SR| Σ_{y∈S_SR} min_{x∈S_IR} ||x-y||²
+        d_C = 1/|S_IR| Σ_{x∈S_IR} min_{y∈S_SR} ||x-y||²  +  1/|S_SR| Σ_{y∈S_SR} min_{x∈S'_IR} ||x-y||²
 
     ``weights_ir`` (optional, ``(|S_IR|,)``) multiplies the terms of the first sum, which is how
-    (6.8) regularizes it; ``tree_ir`` is a KD-tree of ``points_ir`` if already built.
+    (6.8) regularizes it; ``tree_ir`` is a KD-tree of the points the second sum searches.
+    ``reference_ir`` (``S'_IR``, default ``S_IR``): other irregular samples for the second sum —
+    surface samples when ``S_IR`` are the irregular vertices, whose nearest-vertex distance would
+    pull the SR surface into dimples at the vertices of large irregular faces.
     """
     ir_to_sr, _ = nearest_squared_distances(points_ir, points_sr)
-    sr_to_ir, _ = nearest_squared_distances(points_sr, points_ir, tree_ir)
+    sr_to_ir, _ = nearest_squared_distances(points_sr, points_ir if reference_ir is None else reference_ir, tree_ir)
     if weights_ir is not None:
         ir_to_sr = ir_to_sr * weights_ir
     return ir_to_sr.mean() + sr_to_ir.mean()
@@ -201,17 +209,19 @@ def geodesic_chamfer_loss(
     points_sr: torch.Tensor,
     weights: GeodesicWeights,
     tree_ir: cKDTree | None = None,
+    reference_ir: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """Chamfer distance weighted by geodesic distance, eq. (6.8).
 
     ``ir_vertex_of_sample`` is the closest irregular vertex of every irregular sample (e.g. the
     corner with the largest barycentric coordinate). The factors are computed from the current,
-    detached matching each call and are constants for the gradient, as in (6.8).
+    detached matching each call and are constants for the gradient, as in (6.8). ``reference_ir``
+    as in :func:`chamfer_loss`.
     """
     ir_to_sr, matched = nearest_squared_distances(points_ir, points_sr)
     factors = weights.factors(ir_vertex_of_sample, points_sr.detach().cpu().numpy()[matched.cpu().numpy()])
     factors = torch.as_tensor(factors, dtype=points_ir.dtype, device=points_ir.device)
-    sr_to_ir, _ = nearest_squared_distances(points_sr, points_ir, tree_ir)
+    sr_to_ir, _ = nearest_squared_distances(points_sr, points_ir if reference_ir is None else reference_ir, tree_ir)
     return (factors * ir_to_sr).mean() + sr_to_ir.mean()
 
 

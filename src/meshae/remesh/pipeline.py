@@ -121,6 +121,9 @@ class RemeshConfig:
             ``"fail"`` (raise :class:`MeshDataError`).
         unfitted_guard: per part, keep the plain subdivision of the base mesh (projected alike)
             where it lies closer to the input than the fitted SR mesh (with a warning).
+        stage_guard: per part, undo a fitting stage after the first where its result (projected)
+            lies farther from the input than the stage's start (logged in the diagnostics): a
+            later stage never makes the template worse (e.g. OT or a polish on a thin tail).
         normalize: fit in [-1, 1] coordinates (recommended; learning rates and ``t_geod`` assume it).
         pool_size: irregular surface samples drawn once for the losses.
         seed: seed of the sample pool.
@@ -137,6 +140,7 @@ class RemeshConfig:
     seed: int = 0
     degenerate: str = "repair"
     unfitted_guard: bool = True
+    stage_guard: bool = True
     name: str = "default"
 
     def __post_init__(self) -> None:
@@ -212,6 +216,7 @@ class RemeshConfig:
             "seed": int(self.seed),
             "degenerate": str(self.degenerate),
             "unfitted_guard": bool(self.unfitted_guard),
+            "stage_guard": bool(self.stage_guard),
         }
 
     def identity(self) -> dict[str, Any]:
@@ -554,6 +559,33 @@ def _ir_sq_distances(
     return projection.distance**2
 
 
+def _part_sq_sums(
+    vertices: np.ndarray, sr: SemiRegularMesh, ir_vertices: np.ndarray, ir_faces: np.ndarray, parts: PartLabels
+) -> np.ndarray:
+    """Per part, the sum of squared distances of the input vertices to the SR surface after the
+    projection of ``vertices`` onto the input (the template's RecErr, split by part)."""
+    projected = project_to_surface(vertices, ir_vertices, ir_faces, None, point_parts=parts.sr_vertex(sr),
+                                   face_parts=parts.ir_face).points
+    distances = _ir_sq_distances(projected, sr, ir_vertices, parts)
+    return np.bincount(parts.ir_vertex + 1, distances, parts.n_parts + 1)[1:]
+
+
+def _guard_stage(
+    start: SemiRegularMesh, fitted: SemiRegularMesh, ir_vertices: np.ndarray, ir_faces: np.ndarray,
+    parts: PartLabels, source: str | None,
+) -> tuple[SemiRegularMesh, dict[str, Any]]:
+    """``fitted``, with the parts where it ends farther from the input than ``start`` reset to ``start``."""
+    before = _part_sq_sums(start.vertices, start, ir_vertices, ir_faces, parts)
+    after = _part_sq_sums(fitted.vertices, fitted, ir_vertices, ir_faces, parts)
+    undone = np.flatnonzero(after > before)
+    if len(undone):
+        log.info("remesh %s: stage undone on %d of %d parts (template error %.4g -> %.4g there)", source or "", len(undone),
+                 parts.n_parts, before[undone].sum(), after[undone].sum())  # progress-only
+        keep = np.isin(parts.sr_vertex(fitted), undone)
+        fitted = fitted.with_vertices(np.where(keep[:, None], start.vertices, fitted.vertices))
+    return fitted, {"sum_sq_start": before.tolist(), "sum_sq_fitted": after.tolist(), "parts_undone": undone.tolist()}
+
+
 def _parametrize_parts(
     sr_vertices: np.ndarray, sr: SemiRegularMesh, ir_vertices: np.ndarray, ir_faces: np.ndarray, parts: PartLabels | None
 ) -> Parametrization:
@@ -709,12 +741,17 @@ def _run(mesh: Mesh, config: RemeshConfig, key: str, source: str | None) -> Reme
         name = f"fit_level{sr.level}_{stage.loss}"
         if name in histories:  # a second stage of the same loss on one level
             name = f"{name}_{index + 1}"
+        start = sr
         try:
             sr, record = fit_semiregular(sr, target, stage)
         except ValueError as error:
             raise MeshDataError(f"fitting stage {name}: {error}", source) from error
         histories[name] = record.history
         timings[name] = record.seconds
+        if config.stage_guard and index > 0:
+            began = time.perf_counter()
+            sr, diagnostics.setdefault("stage_guard", {})[name] = _guard_stage(start, sr, ir_vertices, ir_faces, parts, source)
+            timings[f"{name}_guard"] = time.perf_counter() - began
     fitted_vertices = sr.vertices.copy()
 
     began = time.perf_counter()

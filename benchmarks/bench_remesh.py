@@ -72,7 +72,7 @@ def bench_shape(shape: str, l3_iterations: int | None, l4_iterations: int | None
     if l3_iterations is not None:
         stages[0] = replace(stages[0], iterations=l3_iterations)
     if l4_iterations is not None:
-        stages[1] = replace(stages[1], iterations=l4_iterations)
+        stages[1:] = [replace(stage, iterations=l4_iterations) for stage in stages[1:]]
     sequence = load_gallop(shared_data_dir() / "gallop", [shape])[0]
     vertices, _ = normalize_to_unit_cube(sequence.vertices[0].astype(np.float64), method="centered")
     faces = sequence.faces.astype(np.int64)
@@ -87,17 +87,21 @@ def bench_shape(shape: str, l3_iterations: int | None, l4_iterations: int | None
     base_vertices, base_faces, _, _ = timed("coarsen", _coarsen, vertices, faces, config.coarsen)
     sr = timed("subdivide", subdivide, base_vertices, base_faces, config.start_level)
     target = timed("fit target (samples)", FitTarget, vertices, faces, config.pool_size, config.seed)
-    if stages[0].loss == "geodesic_chamfer":
-        timed("geodesic weights (6.8)", target.geodesic_weights, stages[0].t_geod, stages[0].n_landmarks)
-    sr, record3 = timed(f"fit L3 {stages[0].loss} x{stages[0].iterations}", fit_semiregular, sr, target, stages[0])
-    sr = sr.refine()
-    sr, record4 = timed(f"fit L4 {stages[1].loss} x{stages[1].iterations}", fit_semiregular, sr, target, stages[1])
+    records = []
+    for stage, level in zip(stages, config.levels):
+        while sr.level < level:
+            sr = sr.refine()
+        if stage.loss == "geodesic_chamfer":
+            timed("geodesic weights (6.8)", target.geodesic_weights, stage.t_geod, stage.n_landmarks)
+        name = f"fit L{level} {stage.loss} ({stage.ir_samples if stage.loss != 'ot' else f'{stage.ot_points} points'}) x{stage.iterations}"
+        sr, record = timed(name, fit_semiregular, sr, target, stage)
+        records.append((f"L{level} {stage.loss}", record))
     projected = timed("project", project_to_surface, sr.vertices, vertices, faces)
     timed("parametrize", parametrize, projected.points, sr.faces, vertices, faces)
     print(f"\n{shape}: |V_IR| = {len(vertices)}, base faces = {len(base_faces)}, SR L4 = {sr.n_vertices} V / {sr.n_faces} F")
     for name, seconds in times.items():
         print(f"  {name:<34} {seconds:8.2f} s")
-    for label, record in (("L3", record3), ("L4", record4)):
+    for label, record in records:
         print(f"  {label}: {record.iterations} steps ({record.stop_reason}), "
               f"{1000 * record.seconds / max(record.iterations, 1):.0f} ms/step")
     print(f"  total {sum(times.values()):.1f} s")

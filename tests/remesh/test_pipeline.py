@@ -218,3 +218,24 @@ def test_stage_guard_undoes_a_stage_that_moves_the_mesh_away_from_the_input():
             record = result.diagnostics["stage_guard"]["fit_level2_chamfer_2"]
             assert record["parts_undone"] == [0] and record["sum_sq_fitted"][0] > record["sum_sq_start"][0]
     assert errors[True] < errors[False] / 3
+
+
+def test_table_7_1_jobs_write_errors_a_picture_and_the_table(tmp_path):
+    """The Snakemake job bodies of Table 7.1 (remesh -> per-shape errors -> table) on a small
+    BEAMS component with the tiny config."""
+    import json
+
+    from meshae.studies.remeshing import remesh_shape_job, shape_errors_job, table_7_1_job
+
+    params = {"n_simulations": 2, "n_timesteps": 3, "seed": 0, "components": ["channel"]}
+    config = {**TINY, "coarsen": {"target_faces": 18},
+              "stages": {name: {**stage, "w_boundary": 1.0, "n_boundary_samples": 200} for name, stage in TINY["stages"].items()}}
+    npz, errors = tmp_path / "channel.npz", tmp_path / "errors" / "channel.json"
+    errors.parent.mkdir()
+    remesh_shape_job("beams", "channel", config, npz, dataset_params=params)
+    shape_errors_job("beams", "channel", npz, errors, dataset_params=params)
+    payload = json.loads(errors.read_text())
+    assert payload["ours"]["n_frames"] == 6 and np.isfinite(payload["ours"]["error_mean"])
+    assert errors.with_suffix(".png").stat().st_size > 0
+    table_7_1_job([errors], tmp_path / "tables")
+    assert "channel" in (tmp_path / "tables" / "table_7_1.md").read_text()

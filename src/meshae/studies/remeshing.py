@@ -22,6 +22,7 @@ onto their SR template frame, so that both are measured alike.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np

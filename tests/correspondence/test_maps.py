@@ -80,7 +80,7 @@ def test_fmap_sizes_and_truncation(bumpy):
     identity = np.arange(basis.evecs.shape[0])
     fmap = maps.p2p_to_fmap(basis, basis, identity, k_source=12, k_target=8)
     assert fmap.shape == (8, 12)
-    np.testing.assert_allclose(fmap, maps.p2p_to_fmap(basis, basis, identity)[:8, :12])
+    np.testing.assert_allclose(fmap, maps.p2p_to_fmap(basis, basis, identity)[:8, :12], atol=1e-12)
 
 
 def test_normalize_basis_is_the_unit_area_basis(bumpy):

@@ -172,7 +172,7 @@ def test_table_7_1_errors_are_rigid_invariant_and_zero_for_the_mesh_itself(spher
 
 
 def test_gallop_reference_pose_is_a_template_of_the_sequence(shared_data):
-    from meshae.studies.remeshing import gallop_reference_pose
+    from meshae.datasets.gallop import load_gallop_reference_pose as gallop_reference_pose
 
     data = np.load(shared_data / "gallop" / "irregular" / "horse_gallop.npz")
     reference = gallop_reference_pose(shared_data / "gallop", "horse", data["faces"])
@@ -225,7 +225,7 @@ def test_table_7_1_jobs_write_errors_a_picture_and_the_table(tmp_path):
     BEAMS component with the tiny config."""
     import json
 
-    from meshae.studies.remeshing import remesh_shape_job, shape_errors_job, table_7_1_job
+    from meshae.run.remesh_jobs import remesh_shape_job, shape_errors_job, table_7_1_job
 
     params = {"n_simulations": 2, "n_timesteps": 3, "seed": 0, "components": ["channel"]}
     config = {**TINY, "coarsen": {"target_faces": 18},

@@ -1,7 +1,7 @@
 # Semi-regular remeshing (chapter 6, §7.2) and Table 7.1 (§7.2.3).
 #
 #   remesh          results/remesh/<dataset>/<shape>.npz          pipeline result of the template
-#                   (meshae.studies.remeshing.remesh_shape_job; also cached by content under data/cache)
+#                   (meshae.run.remesh_jobs.remesh_shape_job; also cached by content under data/cache)
 #   remesh_errors   results/remesh/errors/<dataset>/<shape>.json  per-frame errors, ours + authors' SR
 #   table_7_1_md    results/tables/table_7_1.{md,csv}             (target: `snakemake -c2 table_7_1`)
 #

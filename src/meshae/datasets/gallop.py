@@ -238,3 +238,18 @@ def load_gallop_semiregular(
             )
         )
     return sequences
+
+
+def load_gallop_reference_pose(root: str | Path, animal: str, faces: np.ndarray) -> np.ndarray:
+    """The GALLOP reference pose ``<root>/reference/<a>/<a>-gallop-reference.obj`` (Sumner's
+    coordinates), checked to share ``faces`` with the animal's sequence.
+
+    Raises:
+        MeshDataError: the file's faces differ from ``faces`` (naming the file).
+    """
+    _check_animals([animal])
+    path = Path(root) / "reference" / animal / f"{animal}-gallop-reference.obj"
+    mesh = read_mesh(path)
+    if mesh.faces.shape != np.asarray(faces).shape or not np.array_equal(mesh.faces, faces):
+        raise MeshDataError("reference pose does not share the sequence's faces", path)
+    return mesh.vertices

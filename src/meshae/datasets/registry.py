@@ -111,6 +111,17 @@ def load_dataset(name: str, **params: Any) -> list[MeshSequence]:
     return spec.loader(**params)
 
 
+def load_sequence(name: str, sequence: str, **params: Any) -> MeshSequence:
+    """The sequence (shape) ``sequence`` of dataset ``name``; for GALLOP only that animal is read."""
+    params = dict(params)
+    if name == "gallop":
+        params["animals"] = [sequence]
+    sequences = {s.name: s for s in load_dataset(name, **params)}
+    if sequence not in sequences:
+        raise ValueError(f"dataset {name!r} has no sequence {sequence!r}; it has {sorted(sequences)}")
+    return sequences[sequence]
+
+
 def prepare_dataset(name: str, out_dir: str | Path, **params: Any) -> Path:
     """Load dataset ``name`` and write it to ``out_dir`` as a collection; return ``out_dir``."""
     sequences = load_dataset(name, **params)

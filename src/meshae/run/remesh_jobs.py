@@ -2,9 +2,10 @@
 the bodies of its thin scripts.
 
 The plan comes from ``conf/experiment/table_7_1.yaml`` (which shapes, which ``conf/remesh``
-pipeline config each uses, the template frame) composed with the workflow's overrides; the
-jobs call :mod:`meshae.studies.remeshing`. Everything here is a plain Python call, so the DAG's
-remeshing stages can be run and tested without Snakemake.
+pipeline config each uses, the template frame) composed with the workflow's overrides. The job
+bodies read the data and write the npz / JSON / picture files; they call :mod:`meshae.remesh`
+and :mod:`meshae.studies.remeshing`, which know no file layout. Everything here is a plain
+Python call, so the DAG's remeshing stages can be run and tested without Snakemake.
 """
 
 from __future__ import annotations
@@ -13,13 +14,16 @@ import functools
 import json
 import sys
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
+
+import numpy as np
 
 from meshae.run.snakemake_job import job_logging
 
 __all__ = [
     "remesh_table", "remesh_config", "dataset_params", "remesh_shapes", "remesh_config_name",
     "remesh_hash", "template_kind", "remesh_now", "sr_remeshings", "run_remesh_job",
+    "remesh_shape_job", "shape_errors_job", "table_7_1_job",
 ]
 
 STAGES = ("remesh", "errors", "table")
@@ -124,10 +128,9 @@ def remesh_hash(dataset: str, shape: str, overrides: Sequence[str] = ()) -> str:
 def remesh_now(dataset: str, shape: str, out_path, overrides: Sequence[str] = ()) -> None:
     """The remesh job of ``dataset/shape`` as a plain call (no Snakemake): writes ``out_path``."""
     from meshae.paths import shared_data_dir
-    from meshae.studies import remeshing
 
     table = remesh_table(overrides)
-    remeshing.remesh_shape_job(dataset, shape, remesh_config(remesh_config_name(dataset, shape, overrides), overrides),
+    remesh_shape_job(dataset, shape, remesh_config(remesh_config_name(dataset, shape, overrides), overrides),
                                out_path, gallop_root=shared_data_dir() / "gallop",
                                dataset_params=dataset_params(dataset, overrides), template_frame=table["template_frame"],
                                template=template_kind(dataset, overrides))
@@ -160,7 +163,6 @@ def sr_remeshings(dataset: str, overrides: Sequence[str] = ()) -> dict[str, tupl
 def run_remesh_job(smk: Any, stage: str) -> None:
     """Body of ``workflow/scripts/remesh_<stage>.py`` for the Snakemake job object ``smk``."""
     from meshae.paths import shared_data_dir
-    from meshae.studies import remeshing
 
     if stage not in STAGES:
         raise ValueError(f"stage must be one of {STAGES}, got {stage!r}")
@@ -170,15 +172,109 @@ def run_remesh_job(smk: Any, stage: str) -> None:
     with job_logging(smk.log[0] if len(smk.log) else None):
         if stage == "table":
             beams = [shape for dataset, shape, _ in remesh_shapes(overrides, gallop_available=True) if dataset == "beams"]
-            remeshing.table_7_1_job(list(smk.input), Path(smk.output.md).parent,
+            table_7_1_job(list(smk.input), Path(smk.output.md).parent,
                                     groups={"beams": beams} if beams else None, notes=table["notes"])
             return
         dataset, shape = smk.wildcards.dataset, smk.wildcards.shape
         common = dict(dataset_params=dataset_params(dataset, overrides), template_frame=table["template_frame"],
                       template=template_kind(dataset, overrides))
         if stage == "remesh":
-            remeshing.remesh_shape_job(dataset, shape, remesh_config(remesh_config_name(dataset, shape, overrides), overrides),
+            remesh_shape_job(dataset, shape, remesh_config(remesh_config_name(dataset, shape, overrides), overrides),
                                        smk.output[0], gallop_root=gallop_root, **common)
         else:
-            remeshing.shape_errors_job(dataset, shape, smk.input[0], smk.output[0], authors_root=gallop_root,
+            shape_errors_job(dataset, shape, smk.input[0], smk.output[0], authors_root=gallop_root,
                                        frame_stride=table["frame_stride"], **common)
+
+
+# --------------------------------------------------------------------------- job bodies
+
+
+def _template_vertices(sequence, dataset: str, shape: str, template: str, template_frame: int, gallop_root):
+    from meshae.datasets.gallop import load_gallop_reference_pose
+
+    if template == "frame":
+        return np.asarray(sequence.vertices[template_frame], dtype=np.float64)
+    if template == "reference" and dataset == "gallop":
+        return load_gallop_reference_pose(gallop_root, shape, sequence.faces)
+    raise ValueError(f"template must be 'frame' (any dataset) or 'reference' (GALLOP), got {template!r} for {dataset}")
+
+
+def remesh_shape_job(
+    dataset: str, shape: str, remesh_config: Mapping, out_path, *, dataset_params: Mapping | None = None,
+    template_frame: int = 0, template: str = "frame", gallop_root=None,
+) -> None:
+    """Remesh the template of one shape (frame ``template_frame``, or GALLOP's reference pose
+    with ``template="reference"``; cached by content) and save the result npz."""
+    from meshae.datasets.registry import load_sequence
+    from meshae.remesh.pipeline import remesh_mesh, save_remeshing
+
+    sequence = load_sequence(dataset, shape, **dict(dataset_params or {}))
+    vertices = _template_vertices(sequence, dataset, shape, template, template_frame, gallop_root)
+    result = remesh_mesh(vertices, sequence.faces, remesh_config, source=f"{dataset}/{shape}")
+    save_remeshing(result, out_path)
+
+
+def _remeshing_picture(result, dataset: str, shape: str, path: Path) -> None:
+    """``<errors json>.png``: input | base mesh | SR mesh coloured by its distance to the input
+    (:func:`meshae.viz.figures.remeshing_figure`). A figure is a view of a finished result: a
+    failure to draw is logged, not raised."""
+    import logging
+
+    try:
+        from meshae.viz.figures import remeshing_figure, save_figure
+        from meshae.viz.render import camera_for
+
+        figure = remeshing_figure(result.ir_vertices, result.ir_faces, result.sr.base_vertices, result.sr.base_faces,
+                                  result.sr.vertices, result.sr.faces, camera=camera_for(dataset),
+                                  title=f"{dataset}/{shape}: semi-regular remeshing, level {result.sr.level}")
+        save_figure(figure, path)
+    except Exception:  # noqa: BLE001 - see the docstring
+        logging.getLogger("meshae.remesh").exception("could not draw %s", path)
+
+
+def shape_errors_job(
+    dataset: str, shape: str, remeshing_path, out_json, *, dataset_params: Mapping | None = None,
+    authors_root=None, template_frame: int = 0, template: str = "frame", frame_stride: int = 1,
+) -> None:
+    """Per-frame errors of our remeshing (and of the authors' SR frames, GALLOP) as JSON
+    (:func:`meshae.studies.remeshing.shape_errors`), and the remeshing's picture beside it."""
+    from meshae.datasets.registry import load_sequence
+    from meshae.remesh.pipeline import load_remeshing
+    from meshae.studies.remeshing import normalized_frames, shape_errors
+    from meshae.utils.atomic import atomic_write_text
+
+    sequence = load_sequence(dataset, shape, **dict(dataset_params or {}))
+    frames = normalized_frames(sequence)
+    result = load_remeshing(remeshing_path)
+    _remeshing_picture(result, dataset, shape, Path(out_json).with_suffix(".png"))
+    authors = None
+    if authors_root is not None and dataset == "gallop":
+        from meshae.datasets.gallop import load_gallop_reference_pose, load_gallop_semiregular
+        from meshae.datasets.readers import read_mesh
+
+        theirs = load_gallop_semiregular(authors_root, [shape])[0]
+        explicit = None
+        if template == "reference":  # their SR of the reference pose ("..._proj2ref_igl.obj")
+            sr_template = read_mesh(theirs.info["template_projected"])
+            explicit = (load_gallop_reference_pose(authors_root, shape, sequence.faces), sr_template.vertices, sr_template.faces)
+        authors = (theirs.vertices, theirs.faces, explicit)
+    payload = shape_errors(frames, sequence.faces, result, shape=shape,
+                           frames_index=np.arange(0, len(frames), max(1, int(frame_stride))), authors=authors,
+                           template_frame=template_frame, derived_frames=bool((sequence.info or {}).get("derived", False)))
+    atomic_write_text(out_json, json.dumps(payload, indent=1))
+
+
+def table_7_1_job(error_jsons: Sequence, out_dir, groups: Mapping[str, Sequence[str]] | None = None,
+                  notes: Sequence[str] = ()) -> None:
+    """Assemble Table 7.1 from the per-shape JSON files and write ``table_7_1.{csv,md}``."""
+    from meshae.studies.remeshing import table_7_1, write_table_7_1
+
+    summaries, derived = [], []
+    for path in error_jsons:
+        payload = json.loads(Path(path).read_text())
+        if payload.get("derived_frames"):
+            derived.append(payload["ours"]["shape"])
+        summaries += [payload[m] for m in ("ours", "authors") if m in payload]
+    extra = [f"{', '.join(derived)}: irregular frames are DERIVED from the authors' SR frames (SOURCES.md 1d), "
+             "so the authors' SR error there is ~0 by construction."] if derived else []
+    write_table_7_1(table_7_1(summaries, groups), out_dir, notes=list(notes) + extra)

@@ -22,7 +22,6 @@ onto their SR template frame, so that both are measured alike.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -43,6 +42,7 @@ __all__ = [
     "reference_sr_errors",
     "summarize_errors",
     "table_7_1",
+    "shape_errors",
     "write_table_7_1",
 ]
 
@@ -233,133 +233,27 @@ def write_table_7_1(frame: pd.DataFrame, out_dir, notes: Sequence[str] = ()) -> 
     return write_table(frame, out_dir, "table_7_1", title="Table 7.1: remeshing errors (remeshed twice, [-1,1] coordinates)", notes=notes)
 
 
-# --------------------------------------------------------------------------- workflow jobs
-# Called by workflow/rules/remesh.smk with plain arguments (configs already composed there).
-
-
-def find_sequence(dataset: str, shape: str, dataset_params: Mapping | None = None):
-    """The sequence ``shape`` of dataset ``dataset`` (``load_dataset`` of the registry)."""
-    from meshae.datasets.registry import load_dataset
-
-    params = dict(dataset_params or {})
-    if dataset == "gallop":
-        params["animals"] = [shape]
-    sequences = {s.name: s for s in load_dataset(dataset, **params)}
-    if shape not in sequences:
-        raise ValueError(f"dataset {dataset!r} has no shape {shape!r}; it has {sorted(sequences)}")
-    return sequences[shape]
-
-
-def gallop_reference_pose(root, animal: str, faces: np.ndarray) -> np.ndarray:
-    """The GALLOP reference pose ``<root>/reference/<a>/<a>-gallop-reference.obj`` (Sumner's
-    coordinates; the parametrization does not depend on the scale), checked to share ``faces``."""
-    from pathlib import Path
-
-    from meshae.datasets.readers import read_mesh
-    from meshae.errors import MeshDataError
-
-    path = Path(root) / "reference" / animal / f"{animal}-gallop-reference.obj"
-    mesh = read_mesh(path)
-    if mesh.faces.shape != np.asarray(faces).shape or not np.array_equal(mesh.faces, faces):
-        raise MeshDataError("reference pose does not share the sequence's faces", path)
-    return mesh.vertices
-
-
-def _template_vertices(sequence, dataset: str, shape: str, template: str, template_frame: int, gallop_root):
-    if template == "frame":
-        return np.asarray(sequence.vertices[template_frame], dtype=np.float64)
-    if template == "reference" and dataset == "gallop":
-        return gallop_reference_pose(gallop_root, shape, sequence.faces)
-    raise ValueError(f"template must be 'frame' (any dataset) or 'reference' (GALLOP), got {template!r} for {dataset}")
-
-
-def remesh_shape_job(
-    dataset: str, shape: str, remesh_config: Mapping, out_path, *, dataset_params: Mapping | None = None,
-    template_frame: int = 0, template: str = "frame", gallop_root=None,
-) -> None:
-    """Remesh the template of one shape (frame ``template_frame``, or GALLOP's reference pose
-    with ``template="reference"``; cached by content) and save the result npz."""
-    from meshae.remesh.pipeline import remesh_mesh, save_remeshing
-
-    sequence = find_sequence(dataset, shape, dataset_params)
-    vertices = _template_vertices(sequence, dataset, shape, template, template_frame, gallop_root)
-    result = remesh_mesh(vertices, sequence.faces, remesh_config, source=f"{dataset}/{shape}")
-    save_remeshing(result, out_path)
-
-
-def _remeshing_picture(result, dataset: str, shape: str, path: Path) -> None:
-    """``<errors json>.png``: input | base mesh | SR mesh coloured by its distance to the input
-    (:func:`meshae.viz.figures.remeshing_figure`). A figure is a view of a finished result: a
-    failure to draw is logged, not raised."""
-    import logging
-
-    try:
-        from meshae.viz.figures import remeshing_figure, save_figure
-        from meshae.viz.render import camera_for
-
-        figure = remeshing_figure(result.ir_vertices, result.ir_faces, result.sr.base_vertices, result.sr.base_faces,
-                                  result.sr.vertices, result.sr.faces, camera=camera_for(dataset),
-                                  title=f"{dataset}/{shape}: semi-regular remeshing, level {result.sr.level}")
-        save_figure(figure, path)
-    except Exception:  # noqa: BLE001 - see the docstring
-        logging.getLogger("meshae.remesh").exception("could not draw %s", path)
-
-
-def shape_errors_job(
-    dataset: str, shape: str, remeshing_path, out_json, *, dataset_params: Mapping | None = None,
-    authors_root=None, template_frame: int = 0, template: str = "frame", frame_stride: int = 1,
-) -> None:
-    """Per-frame errors of our remeshing (and of the authors' SR frames, GALLOP) as JSON."""
-    import json
-
-    from meshae.remesh.pipeline import load_remeshing
-    from meshae.utils.atomic import atomic_write_text
-
-    sequence = find_sequence(dataset, shape, dataset_params)
-    frames = normalized_frames(sequence)
-    chosen = np.arange(0, len(frames), max(1, int(frame_stride)))
-    result = load_remeshing(remeshing_path)
-    _remeshing_picture(result, dataset, shape, Path(out_json).with_suffix(".png"))
-    records = {"ours": remeshing_errors(frames, sequence.faces, result.sr.faces, result.parametrization,
-                                        shape=shape, method="ours", frames=chosen)}
-    if authors_root is not None and dataset == "gallop":
-        from meshae.datasets.gallop import load_gallop_semiregular
-
-        authors = load_gallop_semiregular(authors_root, [shape])[0]
-        explicit = None
-        if template == "reference":  # their SR of the reference pose ("..._proj2ref_igl.obj")
-            from meshae.datasets.readers import read_mesh
-
-            sr_template = read_mesh(authors.info["template_projected"])
-            explicit = (gallop_reference_pose(authors_root, shape, sequence.faces), sr_template.vertices, sr_template.faces)
-        records["authors"] = reference_sr_errors(frames, sequence.faces, authors.vertices, authors.faces,
-                                                 template_frame=template_frame, template=explicit, shape=shape,
-                                                 frames=chosen)
+def shape_errors(
+    frames: np.ndarray, faces: np.ndarray, result, *, shape: str, frames_index: Sequence[int],
+    authors: tuple[np.ndarray, np.ndarray, tuple | None] | None = None, template_frame: int = 0,
+    derived_frames: bool = False,
+) -> dict:
+    """Table 7.1's per-frame errors of one shape as a JSON-ready dict: ``ours`` (the remeshing
+    ``result`` of its template, transferred to ``frames``) and, given ``authors = (sr_frames,
+    sr_faces, template)``, the authors' SR frames measured alike (``template`` as in
+    :func:`reference_sr_errors`; ``None``: their frame ``template_frame``)."""
+    records = {"ours": remeshing_errors(frames, faces, result.sr.faces, result.parametrization,
+                                        shape=shape, method="ours", frames=frames_index)}
+    if authors is not None:
+        sr_frames, sr_faces, template = authors
+        records["authors"] = reference_sr_errors(frames, faces, sr_frames, sr_faces, template_frame=template_frame,
+                                                 template=template, shape=shape, frames=frames_index)
     payload = {
         method: {**summarize_errors(r), "errors": r.errors.tolist(), "hausdorff": r.hausdorff.tolist(),
                  "frames": r.frames.tolist()}
         for method, r in records.items()
     }
-    payload["ours"]["n_base_faces"] = int(result.sr.n_base_faces)
-    payload["ours"]["n_sr_vertices"] = int(result.sr.n_vertices)
-    payload["ours"]["timings"] = result.timings
-    payload["derived_frames"] = bool((sequence.info or {}).get("derived", False))
-    atomic_write_text(out_json, json.dumps(payload, indent=1))
-
-
-def table_7_1_job(error_jsons: Sequence, out_dir, groups: Mapping[str, Sequence[str]] | None = None,
-                  notes: Sequence[str] = ()) -> None:
-    """Assemble Table 7.1 from the per-shape JSON files and write ``table_7_1.{csv,md}``."""
-    import json
-    from pathlib import Path
-
-    summaries, derived = [], []
-    for path in error_jsons:
-        payload = json.loads(Path(path).read_text())
-        if payload.get("derived_frames"):
-            derived.append(payload["ours"]["shape"])
-        summaries += [payload[m] for m in ("ours", "authors") if m in payload]
-    frame = table_7_1(summaries, groups)
-    extra = [f"{', '.join(derived)}: irregular frames are DERIVED from the authors' SR frames (SOURCES.md 1d), "
-             "so the authors' SR error there is ~0 by construction."] if derived else []
-    write_table_7_1(frame, out_dir, notes=list(notes) + extra)
+    payload["ours"].update(n_base_faces=int(result.sr.n_base_faces), n_sr_vertices=int(result.sr.n_vertices),
+                           timings=dict(result.timings))
+    payload["derived_frames"] = bool(derived_frames)
+    return payload

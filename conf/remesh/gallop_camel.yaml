@@ -8,7 +8,10 @@
 # 0.134), yet the frames' error rises, at the hind legs and the tail. The camel's irregular
 # frames are derived from the authors' SR frames (SOURCES.md 1d): every vertex follows its
 # authors' SR face affinely, so the template predicts the frames' error worse than on the
-# horse and the elephant, whose frames are the originals.
+# horse and the elephant, whose frames are the originals. Control on the horse (frames
+# 0,4,..,44): horse frames derived the same way from the authors' horse SR frames turn the
+# polish from a gain into a loss as on the camel (original frames 0.0348 -> 0.0325 with the
+# polish; derived frames 0.0525 -> 0.0563).
 defaults:
   - default
   - _self_

@@ -26,8 +26,9 @@ def _geomloss(x, y, blur, scaling):
 def test_softmin_kernel_equals_a_float64_logsumexp(eps):
     x, y = _clouds()
     h = np.random.default_rng(1).standard_normal(len(y)).astype(np.float32)
-    out = np.empty(len(x), np.float32)
-    S._softmin(x.astype(np.float32), np.ascontiguousarray(y.T, dtype=np.float32), h, np.float32(eps), out, 2)
+    out = np.empty((len(x), 1), np.float32)
+    S._reduce_rows(x.astype(np.float32), np.ascontiguousarray(y.T, dtype=np.float32), h, np.float32(eps), out, 2, False)
+    out = out[:, 0]
     x32, y32 = x.astype(np.float32).astype(np.float64), y.astype(np.float32).astype(np.float64)
     cost = 0.5 * ((x32[:, None] - y32[None]) ** 2).sum(-1)
     terms = h.astype(np.float64)[None] - cost / eps

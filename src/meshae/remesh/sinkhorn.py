@@ -68,28 +68,10 @@ def _row_terms(x, i, y_t, h, inverse, values):
 
 
 @njit(parallel=True, fastmath=True, cache=True)
-def _softmin(x, y_t, h, eps, out, workers):
-    """``out_i = -ε log Σ_j exp(h_j - ||x_i - y_j||² / (2ε))`` (float32; ``y_t`` is ``(3, m)``)."""
-    n, m = x.shape[0], y_t.shape[1]
-    inverse = np.float32(0.5 / eps)
-    chunk = (n + workers - 1) // workers
-    for worker in prange(workers):
-        values = np.empty(m, np.float32)
-        bits = np.empty(m, np.int32)
-        scale = bits.view(np.float32)
-        for i in range(worker * chunk, min(n, (worker + 1) * chunk)):
-            _row_terms(x, i, y_t, h, inverse, values)
-            top = _exp_and_max(values, bits, m)
-            total = np.float32(0.0)
-            for j in range(m):
-                total += values[j] * scale[j]
-            out[i] = -eps * (top + math.log(total))
-
-
-@njit(parallel=True, fastmath=True, cache=True)
-def _barycenters(x, y_t, h, eps, out, workers):
-    """``out_i = Σ_j w_ij y_j`` with ``w_ij = softmax_j(h_j - ||x_i - y_j||² / (2ε))``: the
-    barycentric map of the plan whose row ``i`` is ``w_i`` (``out`` is ``(n, 3)``)."""
+def _reduce_rows(x, y_t, h, eps, out, workers, barycentric):
+    """Row reductions of ``w_ij ∝ exp(h_j - ||x_i - y_j||² / (2ε))`` (float32; ``y_t`` is ``(3, m)``):
+    the softmin ``out[i, 0] = -ε log Σ_j exp(...)``, or with ``barycentric`` the barycentric map
+    ``out[i] = Σ_j w_ij y_j / Σ_j w_ij`` of the plan whose row ``i`` is ``w_i`` (``out`` ``(n, 3)``)."""
     n, m = x.shape[0], y_t.shape[1]
     inverse = np.float32(0.5 / eps)
     y0, y1, y2 = y_t[0], y_t[1], y_t[2]
@@ -100,15 +82,21 @@ def _barycenters(x, y_t, h, eps, out, workers):
         scale = bits.view(np.float32)
         for i in range(worker * chunk, min(n, (worker + 1) * chunk)):
             _row_terms(x, i, y_t, h, inverse, values)
-            _exp_and_max(values, bits, m)
-            total, s0, s1, s2 = np.float32(0.0), np.float32(0.0), np.float32(0.0), np.float32(0.0)
-            for j in range(m):
-                w = values[j] * scale[j]
-                total += w
-                s0 += w * y0[j]
-                s1 += w * y1[j]
-                s2 += w * y2[j]
-            out[i, 0], out[i, 1], out[i, 2] = s0 / total, s1 / total, s2 / total
+            top = _exp_and_max(values, bits, m)
+            total = np.float32(0.0)
+            if barycentric:
+                s0, s1, s2 = np.float32(0.0), np.float32(0.0), np.float32(0.0)
+                for j in range(m):
+                    w = values[j] * scale[j]
+                    total += w
+                    s0 += w * y0[j]
+                    s1 += w * y1[j]
+                    s2 += w * y2[j]
+                out[i, 0], out[i, 1], out[i, 2] = s0 / total, s1 / total, s2 / total
+            else:
+                for j in range(m):
+                    total += values[j] * scale[j]
+                out[i, 0] = -eps * (top + math.log(total))
 
 
 def set_threads(threads: int | None) -> None:
@@ -138,12 +126,17 @@ class _Problem:
         self.log_weights = np.log(self.weights).astype(np.float32)
 
 
+def _rows(target: _Problem, source: _Problem, potential: np.ndarray | None, eps: float, barycentric: bool) -> np.ndarray:
+    """:func:`_reduce_rows` for the points ``x`` of ``target`` against ``source`` with ``h = log b + g / ε``."""
+    h = source.log_weights if potential is None else (source.log_weights + potential / np.float32(eps)).astype(np.float32)
+    out = np.empty((len(target.points), 3 if barycentric else 1), np.float32)
+    _reduce_rows(target.points, source.transposed, h, np.float32(eps), out, numba.get_num_threads(), barycentric)
+    return out if barycentric else out[:, 0]
+
+
 def _softmin_of(target: _Problem, source: _Problem, potential: np.ndarray | None, eps: float) -> np.ndarray:
     """``-ε log Σ_j b_j exp((g_j - C(x_i, y_j)) / ε)`` for the points ``x`` of ``target``."""
-    h = source.log_weights if potential is None else (source.log_weights + potential / np.float32(eps)).astype(np.float32)
-    out = np.empty(len(target.points), np.float32)
-    _softmin(target.points, source.transposed, h, np.float32(eps), out, numba.get_num_threads())
-    return out
+    return _rows(target, source, potential, eps, barycentric=False)
 
 
 def debiased_sinkhorn(
@@ -181,10 +174,8 @@ def debiased_sinkhorn(
     f_aa, g_bb = _softmin_of(alpha, alpha, f_aa, eps), _softmin_of(beta, beta, g_bb, eps)
     value = float(a @ (f_ba.astype(np.float64) - f_aa) + b @ (g_ab.astype(np.float64) - g_bb))
 
-    to_beta, to_alpha = np.empty_like(alpha.points), np.empty_like(alpha.points)
-    e = np.float32(eps)
-    _barycenters(alpha.points, beta.transposed, (beta.log_weights + g_ab / e).astype(np.float32), e, to_beta, numba.get_num_threads())
-    _barycenters(alpha.points, alpha.transposed, (alpha.log_weights + f_aa / e).astype(np.float32), e, to_alpha, numba.get_num_threads())
+    to_beta = _rows(alpha, beta, g_ab, eps, barycentric=True)
+    to_alpha = _rows(alpha, alpha, f_aa, eps, barycentric=True)
     gradient = a[:, None] * (to_alpha.astype(np.float64) - to_beta)
     return value, gradient
 

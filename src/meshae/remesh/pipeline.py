@@ -559,15 +559,10 @@ def _ir_sq_distances(
     return projection.distance**2
 
 
-def _part_sq_sums(
-    vertices: np.ndarray, sr: SemiRegularMesh, ir_vertices: np.ndarray, ir_faces: np.ndarray, parts: PartLabels
-) -> np.ndarray:
-    """Per part, the sum of squared distances of the input vertices to the SR surface after the
-    projection of ``vertices`` onto the input (the template's RecErr, split by part)."""
-    projected = project_to_surface(vertices, ir_vertices, ir_faces, None, point_parts=parts.sr_vertex(sr),
-                                   face_parts=parts.ir_face).points
-    distances = _ir_sq_distances(projected, sr, ir_vertices, parts)
-    return np.bincount(parts.ir_vertex + 1, distances, parts.n_parts + 1)[1:]
+def _part_sq_sums(settled: np.ndarray, sr: SemiRegularMesh, ir_vertices: np.ndarray, parts: PartLabels) -> np.ndarray:
+    """Per part, the sum of squared distances of the input vertices to the SR surface with the
+    (projected) SR positions ``settled``: the template's RecErr, split by part."""
+    return np.bincount(parts.ir_vertex + 1, _ir_sq_distances(settled, sr, ir_vertices, parts), parts.n_parts + 1)[1:]
 
 
 def _guard_stage(
@@ -575,8 +570,12 @@ def _guard_stage(
     parts: PartLabels, source: str | None,
 ) -> tuple[SemiRegularMesh, dict[str, Any]]:
     """``fitted``, with the parts where it ends farther from the input than ``start`` reset to ``start``."""
-    before = _part_sq_sums(start.vertices, start, ir_vertices, ir_faces, parts)
-    after = _part_sq_sums(fitted.vertices, fitted, ir_vertices, ir_faces, parts)
+    def projected(mesh: SemiRegularMesh) -> np.ndarray:
+        return project_to_surface(mesh.vertices, ir_vertices, ir_faces, source, point_parts=parts.sr_vertex(mesh),
+                                  face_parts=parts.ir_face).points
+
+    before = _part_sq_sums(projected(start), start, ir_vertices, parts)
+    after = _part_sq_sums(projected(fitted), fitted, ir_vertices, parts)
     undone = np.flatnonzero(after > before)
     if len(undone):
         log.info("remesh %s: stage undone on %d of %d parts (template error %.4g -> %.4g there)", source or "", len(undone),
@@ -765,8 +764,8 @@ def _run(mesh: Mesh, config: RemeshConfig, key: str, source: str | None) -> Reme
         assert np.array_equal(plain.faces, sr.faces), "refinement and subdivision disagree on the SR connectivity"
         plain_settled, diagnostics["post_check_unfitted"], plain_messages = _settle(
             plain.vertices, plain, ir_vertices, ir_faces, parts, config.project, config.degenerate, source, "unfitted")
-        fit_sq = np.bincount(parts.ir_vertex + 1, _ir_sq_distances(settled, sr, ir_vertices, parts), parts.n_parts + 1)[1:]
-        plain_sq = np.bincount(parts.ir_vertex + 1, _ir_sq_distances(plain_settled, sr, ir_vertices, parts), parts.n_parts + 1)[1:]
+        fit_sq = _part_sq_sums(settled, sr, ir_vertices, parts)
+        plain_sq = _part_sq_sums(plain_settled, sr, ir_vertices, parts)
         worse = np.flatnonzero(plain_sq < fit_sq)
         diagnostics["guard"] = {"sum_sq_fitted": fit_sq.tolist(), "sum_sq_unfitted": plain_sq.tolist(),
                                 "parts_unfitted": worse.tolist()}

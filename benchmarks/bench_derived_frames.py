@@ -13,13 +13,10 @@ the polish improves the original frames (0.0348 -> 0.0325) and worsens the deriv
 
 from __future__ import annotations
 
-import sys
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
-
-sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 
 def derived_frames(root: Path, animal: str, reference: np.ndarray) -> np.ndarray:
@@ -39,18 +36,17 @@ def derived_frames(root: Path, animal: str, reference: np.ndarray) -> np.ndarray
 
 
 def main() -> None:
-    from bench_remesh import _load_config
-
     from meshae.datasets.gallop import load_gallop, load_gallop_reference_pose
     from meshae.paths import shared_data_dir
     from meshae.remesh.pipeline import remesh_mesh
+    from meshae.run.remesh_folder import load_remesh_config
     from meshae.studies.remeshing import normalized_frames, remeshing_errors
 
     root = shared_data_dir() / "gallop"
     sequence = load_gallop(root, ["horse"])[0]
     reference = load_gallop_reference_pose(root, "horse", sequence.faces)
     frames = {"original": normalized_frames(sequence), "derived": derived_frames(root, "horse", reference)}
-    config = _load_config("gallop_horse")
+    config = load_remesh_config("gallop_horse")
     configs = {"with the polish": config, "without it": replace(config, stages=config.stages[:2], stage_levels=None)}
     for name, setting in configs.items():
         result = remesh_mesh(reference, sequence.faces, setting, source="gallop/horse")

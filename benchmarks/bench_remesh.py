@@ -24,15 +24,6 @@ import torch
 from meshae.paths import shared_data_dir
 
 
-def _load_config(name: str):
-    from omegaconf import OmegaConf
-
-    from meshae.remesh.pipeline import RemeshConfig
-    from meshae.run.config import compose_config
-
-    return RemeshConfig.from_mapping(OmegaConf.to_container(compose_config([f"+remesh={name}"]).remesh, resolve=True))
-
-
 def _sinkhorn_step_times(points: list[int], blur: float, scaling: float, repeats: int) -> None:
     """Forward + backward of the debiased Sinkhorn divergence, our numba kernels beside geomloss's
     tensorized backend (the reference) in the same run, with the relative difference of the values."""
@@ -67,7 +58,9 @@ def bench_shape(shape: str, l3_iterations: int | None, l4_iterations: int | None
     from meshae.remesh.project import project_to_surface
     from meshae.remesh.subdivide import subdivide
 
-    config = _load_config(f"gallop_{shape}")
+    from meshae.run.remesh_folder import load_remesh_config
+
+    config = load_remesh_config(f"gallop_{shape}")
     stages = list(config.stages)
     if l3_iterations is not None:
         stages[0] = replace(stages[0], iterations=l3_iterations)

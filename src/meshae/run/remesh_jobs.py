@@ -131,9 +131,9 @@ def remesh_now(dataset: str, shape: str, out_path, overrides: Sequence[str] = ()
 
     table = remesh_table(overrides)
     remesh_shape_job(dataset, shape, remesh_config(remesh_config_name(dataset, shape, overrides), overrides),
-                               out_path, gallop_root=shared_data_dir() / "gallop",
-                               dataset_params=dataset_params(dataset, overrides), template_frame=table["template_frame"],
-                               template=template_kind(dataset, overrides))
+                     out_path, gallop_root=shared_data_dir() / "gallop",
+                     dataset_params=dataset_params(dataset, overrides), template_frame=table["template_frame"],
+                     template=template_kind(dataset, overrides))
 
 
 def sr_remeshings(dataset: str, overrides: Sequence[str] = ()) -> dict[str, tuple[str, str]]:
@@ -173,17 +173,17 @@ def run_remesh_job(smk: Any, stage: str) -> None:
         if stage == "table":
             beams = [shape for dataset, shape, _ in remesh_shapes(overrides, gallop_available=True) if dataset == "beams"]
             table_7_1_job(list(smk.input), Path(smk.output.md).parent,
-                                    groups={"beams": beams} if beams else None, notes=table["notes"])
+                          groups={"beams": beams} if beams else None, notes=table["notes"])
             return
         dataset, shape = smk.wildcards.dataset, smk.wildcards.shape
         common = dict(dataset_params=dataset_params(dataset, overrides), template_frame=table["template_frame"],
                       template=template_kind(dataset, overrides))
         if stage == "remesh":
             remesh_shape_job(dataset, shape, remesh_config(remesh_config_name(dataset, shape, overrides), overrides),
-                                       smk.output[0], gallop_root=gallop_root, **common)
+                             smk.output[0], gallop_root=gallop_root, **common)
         else:
             shape_errors_job(dataset, shape, smk.input[0], smk.output[0], authors_root=gallop_root,
-                                       frame_stride=table["frame_stride"], **common)
+                             frame_stride=table["frame_stride"], **common)
 
 
 # --------------------------------------------------------------------------- job bodies

@@ -142,6 +142,21 @@ def test_forward_backward_shapes_and_features_round_trip(name, syn):
         model(frames[:, :100])
 
 
+@pytest.mark.parametrize("name", ["coma", "neural3dmm"])
+def test_l1_loss_is_the_mean_absolute_coordinate_error(name, syn):
+    sequence, info = syn
+    frames = torch.as_tensor(sequence.vertices[:3])
+    model = _model(name, info, loss="l1")
+    with torch.no_grad():
+        reconstruction = model(frames)
+        difference = (reconstruction - frames).numpy()
+        assert float(model.loss(frames, reconstruction)) == pytest.approx(np.abs(difference).mean(), rel=1e-5)
+        mse = _model(name, info)  # same seed, same weights: only the loss differs
+        assert float(mse.loss(frames, reconstruction)) == pytest.approx((difference ** 2).sum(-1).mean(), rel=1e-5)
+    with pytest.raises(ValueError, match=r"loss must be one of \('mse', 'l1'\), got 'l2'"):
+        _model(name, info, loss="l2")
+
+
 def test_models_need_their_mesh_and_keep_to_one_connectivity(syn):
     _, info = syn
     model = build_model("coma", 153, 10, downsampling_factors=SYN_FACTORS)

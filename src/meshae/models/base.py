@@ -38,9 +38,10 @@ import numpy as np
 import torch
 from torch import nn
 
-__all__ = ["MeshAutoencoder", "ConnectivityInfo", "INPUT_KINDS", "MODEL_REGISTRY", "register_model", "model_class", "build_model"]
+__all__ = ["MeshAutoencoder", "ConnectivityInfo", "INPUT_KINDS", "LOSS_KINDS", "MODEL_REGISTRY", "register_model", "model_class", "build_model"]
 
 INPUT_KINDS = ("irregular", "semiregular")
+LOSS_KINDS = ("mse", "l1")  # training losses of MeshAutoencoder.loss
 
 
 @dataclass(eq=False)
@@ -112,6 +113,7 @@ class MeshAutoencoder(nn.Module):
     per_connectivity: ClassVar[bool] = True
     global_embedding: ClassVar[bool] = False
     input_kind: ClassVar[str] = "irregular"
+    loss_kind: str = "mse"  # see :meth:`loss`
 
     def __init__(self, latent_dim: int, n_vertices: int | None = None):
         super().__init__()
@@ -219,9 +221,19 @@ class MeshAutoencoder(nn.Module):
         return self.autoencode(vertices, key)[0]
 
     def loss(self, vertices: torch.Tensor, reconstruction: torch.Tensor, key: str | None = None) -> torch.Tensor:
-        """Training loss: the vertex-wise mean squared error d_V of eq. (2.3) — the mean over
-        vertices of the squared Euclidean distance — averaged over the batch."""
+        """Training loss: by default the vertex-wise mean squared error d_V of eq. (2.3) — the mean
+        over vertices of the squared Euclidean distance — averaged over the batch; with
+        ``loss_kind == "l1"`` the mean absolute coordinate error that CoMA [RBSB18] and
+        Neural3DMM [BBP+19] train with (:meth:`set_loss_kind`)."""
+        if self.loss_kind == "l1":
+            return torch.mean(torch.abs(reconstruction - vertices))
         return torch.mean(torch.sum((reconstruction - vertices) ** 2, dim=-1))
+
+    def set_loss_kind(self, kind: str) -> None:
+        """Choose the training loss of :meth:`loss`: ``"mse"`` (eq. 2.3) or ``"l1"``."""
+        if kind not in LOSS_KINDS:
+            raise ValueError(f"{type(self).__name__}: loss must be one of {LOSS_KINDS}, got {kind!r}")
+        self.loss_kind = kind
 
     def augment(self, vertices: torch.Tensor, key: str | None = None) -> torch.Tensor:
         """Hook: training-time augmentation of a batch (CoSMA rotates patches); default none.

@@ -166,6 +166,8 @@ def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
         # settings that change nothing leave the hash as it was before their keys existed
         if plain["model"].get("max_vertices") is None:
             plain["model"].pop("max_vertices", None)
+        if plain["model"].get("loss") == "mse":  # the baselines' default training loss
+            plain["model"].pop("loss", None)
         if plain["train"].get("lr_decay", 1.0) == 1.0 or not plain["train"].get("lr_decay_every", 0):
             plain["train"].pop("lr_decay", None)  # a constant learning rate
             plain["train"].pop("lr_decay_every", None)

@@ -137,6 +137,7 @@ class CoMAConfig(ModelConfig):
     K: int = 6  # Chebyshev polynomials per convolution
     downsampling_factors: List[float] = field(default_factory=lambda: [4.0, 4.0, 4.0, 4.0])
     backend: str = "sparse"  # sparse (batched L̂ products) | pyg (torch_geometric ChebConv): same outputs
+    loss: str = "mse"  # training loss: mse (eq. 2.3) | l1 (the papers' loss)
 
 
 @dataclass
@@ -151,6 +152,7 @@ class Neural3DMMConfig(ModelConfig):
     dilation: List[int] = field(default_factory=lambda: [2, 2, 1, 1])
     spiral_lengths: Optional[List[int]] = None  # None: int(mean + 2 std) of each level's spiral lengths (authors)
     reference_vertex: int = 0  # template vertex the spirals are oriented by
+    loss: str = "mse"  # training loss: mse (eq. 2.3) | l1 (the papers' loss)
 
 
 @dataclass
@@ -160,6 +162,7 @@ class SubdivNetConfig(ModelConfig):
 
     encoder_channels: List[int] = field(default_factory=lambda: [16, 6])  # one pooling after each
     decoder_channels: List[int] = field(default_factory=lambda: [32, 16])  # one unpooling before each
+    loss: str = "mse"  # training loss: mse (eq. 2.3) | l1 (the papers' loss)
 
 
 @dataclass
@@ -176,6 +179,7 @@ class MeshConvConfig(ModelConfig):
     basis_size: int = 17  # M, kernels of each layer's weight basis
     residual_rate: float = 0.9
     latent_vertices: List[int] = field(default_factory=lambda: [0])
+    loss: str = "mse"  # training loss: mse (eq. 2.3) | l1 (the papers' loss)
 
 
 @dataclass

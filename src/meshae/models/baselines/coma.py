@@ -285,11 +285,13 @@ class CoMA(SampledMeshAutoencoder):
         K: Chebyshev polynomials per convolution (6).
         downsampling_factors: decimation factor per level, one per entry of ``channels`` (``[4, 4, 4, 4]``).
         backend: ``"sparse"`` or ``"pyg"`` (:class:`MeshChebConv`; same function and parameters).
+        loss: ``"mse"`` (eq. 2.3, default) or ``"l1"`` (the papers' loss; :meth:`MeshAutoencoder.loss`).
     """
 
     def __init__(self, n_vertices: int, latent_dim: int, channels: Sequence[int] = (16, 16, 16, 32), K: int = 6,
-                 downsampling_factors: Sequence[float] = (4, 4, 4, 4), backend: str = "sparse"):
+                 downsampling_factors: Sequence[float] = (4, 4, 4, 4), backend: str = "sparse", loss: str = "mse"):
         super().__init__(n_vertices, latent_dim, downsampling_factors)
+        self.set_loss_kind(loss)
         channels = [int(c) for c in channels]
         if len(channels) != len(self.downsampling_factors):
             raise ValueError(f"CoMA convolves once per level: channels {channels} needs one entry per downsampling "

@@ -101,13 +101,15 @@ class MeshConv(HierarchicalMeshAutoencoder):
         basis_size: ``M``, kernels in each layer's weight basis.
         residual_rate: weight ``r`` of the residual path (0: none).
         latent_vertices: template vertices kept on every level.
+        loss: ``"mse"`` (eq. 2.3, default) or ``"l1"`` (the papers' loss; :meth:`MeshAutoencoder.loss`).
     """
 
     def __init__(self, n_vertices: int, latent_dim: int = 9, encoder_channels: Sequence[int] = (32, 64, 128),
                  decoder_channels: Sequence[int] = (128, 64, 32), levels: int = 2, stride: int = 2,
                  radius_pool: int = 2, radius_unpool: int = 2, basis_size: int = 17, residual_rate: float = 0.9,
-                 latent_vertices: Sequence[int] = (0,)):
+                 latent_vertices: Sequence[int] = (0,), loss: str = "mse"):
         super().__init__(n_vertices, latent_dim)
+        self.set_loss_kind(loss)
         self.encoder_channels = [int(c) for c in encoder_channels]
         self.decoder_channels = [int(c) for c in decoder_channels]
         for name, channels in (("encoder_channels", self.encoder_channels), ("decoder_channels", self.decoder_channels)):

@@ -339,14 +339,16 @@ class Neural3DMM(SampledMeshAutoencoder):
         spiral_lengths: fixed spiral length per level (int: all levels); None: the authors'
             ``int(mean + 2 std)`` of each level's dilated spiral lengths.
         reference_vertex: template vertex the spirals are oriented by.
+        loss: ``"mse"`` (eq. 2.3, default) or ``"l1"`` (the papers' loss; :meth:`MeshAutoencoder.loss`).
     """
 
     def __init__(self, n_vertices: int, latent_dim: int, encoder_channels: Sequence[int] = (16, 32, 64, 128),
                  decoder_channels: Sequence[int] = (128, 64, 32, 32, 16),
                  downsampling_factors: Sequence[float] = (4, 4, 4, 4), spiral_rings: int | Sequence[int] = (2, 2, 1, 1),
                  dilation: int | Sequence[int] = (2, 2, 1, 1), spiral_lengths: int | Sequence[int] | None = None,
-                 reference_vertex: int = 0):
+                 reference_vertex: int = 0, loss: str = "mse"):
         super().__init__(n_vertices, latent_dim, downsampling_factors)
+        self.set_loss_kind(loss)
         levels = len(self.downsampling_factors)
         self.encoder_channels = [int(c) for c in encoder_channels]
         self.decoder_channels = [int(c) for c in decoder_channels]

@@ -278,14 +278,16 @@ class SubdivNetAutoencoder(StandardizedMeshAutoencoder):
             (``[16, 6]``: two poolings, Table 8.11).
         decoder_channels: output channels of the decoder's convolutions, each after an unpooling
             (``[32, 16]``); a last convolution maps to the 9 per-face coordinates.
+        loss: ``"mse"`` (eq. 2.3, default) or ``"l1"`` (the papers' loss; :meth:`MeshAutoencoder.loss`).
     """
 
     per_connectivity = True
     input_kind = "semiregular"
 
     def __init__(self, n_vertices: int, latent_dim: int, encoder_channels: Sequence[int] = (16, 6),
-                 decoder_channels: Sequence[int] = (32, 16)):
+                 decoder_channels: Sequence[int] = (32, 16), loss: str = "mse"):
         super().__init__(latent_dim, n_vertices)
+        self.set_loss_kind(loss)
         self.encoder_channels = [int(c) for c in encoder_channels]
         self.decoder_channels = [int(c) for c in decoder_channels]
         if not self.encoder_channels or len(self.encoder_channels) != len(self.decoder_channels):

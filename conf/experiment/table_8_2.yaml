@@ -1,5 +1,7 @@
 # @package _global_
-# Table 8.2 (§8.2.1): GALLOP, one model per animal for the baselines.
+# Table 8.2 (§8.2.1): GALLOP, one model per animal for the baselines; one joint model for the
+# patch models (patch PCA, the CoSMAs) and the CCLB-AE. The CoSMAs at the thesis setting (150 epochs,
+# model.train): ~70 min (spectral) / ~66 min (spatial) per seed on one CPU core.
 defaults:
   - override /dataset: gallop
 table:
@@ -7,7 +9,7 @@ table:
   thesis_table: "8.2"
   title: "Table 8.2: reconstruction errors on GALLOP"
   datasets: [gallop]
-  models: [pca, fc_ae, patch_pca, coma, neural3dmm, subdivnet, meshconv, cclb_ae]
+  models: [pca, fc_ae, patch_pca, cosma_spatial, cosma_spectral, coma, neural3dmm, subdivnet, meshconv, cclb_ae]
   seeds: [0, 1, 2]
   columns: [horse, camel, elephant]
   notes:

@@ -10,7 +10,7 @@ table:
   thesis_table: "8.6"
   title: "Table 8.6: GALLOP reconstruction errors with the elephant only in the test set"
   datasets: [gallop]
-  models: [pca, patch_pca]
+  models: [pca, patch_pca, cosma_spatial, cosma_spectral]
   seeds: [0, 1, 2]
   columns: [horse, camel, elephant]
   notes:

@@ -216,6 +216,32 @@ def test_model_configs_compose_and_build_the_thesis_models():
         assert sum(p.numel() for p in model.parameters()) == TOTALS[name]
 
 
+# Fig. 8.11's ablations: (the one setting that differs from the full model, learnable parameters).
+# Spectral, channels 8/16: convolutions K·C_in·C_out + C_out = 152 + 784, FC 2,410 + 2,640, decoder
+# convolutions 1,552 + 776 + 147 = 8,461; K = 4 scales every convolution weight by 4/6 (18,765).
+ABLATIONS = {
+    "cosma_spatial_no_sa": ({"surface_aware": False}, 30_090), "cosma_spectral_no_sa": ({"surface_aware": False}, 23_053),
+    "cosma_spectral_k4": ({"K": 4}, 18_765),
+    "cosma_spatial_c8": ({"channels": [8, 16]}, 12_042), "cosma_spectral_c8": ({"channels": [8, 16]}, 8_461),
+    "cosma_spatial_hr8": ({"latent_dim": 8}, 26_888), "cosma_spectral_hr8": ({"latent_dim": 8}, 21_131),
+}
+
+
+@pytest.mark.parametrize("name", sorted(ABLATIONS))
+def test_ablation_configs_of_fig_8_11_change_one_setting_of_the_full_model(name):
+    from meshae.run.config import compose_config, to_plain
+    from meshae.run.steps import model_kwargs
+
+    changed, parameters = ABLATIONS[name]
+    base = "cosma_spatial" if "spatial" in name else "cosma_spectral"
+    ablated, full = (to_plain(compose_config(["experiment=fig_8_11", f"model={m}"]), ["model"])["model"] for m in (name, base))
+    assert {key for key in full if ablated[key] != full[key]} == {"name", *changed}
+    assert all(ablated[key] == value for key, value in changed.items())
+    cfg = compose_config(["experiment=fig_8_11", f"model={name}"])
+    model = build_model(cfg.model.arch, None, cfg.model.latent_dim, **model_kwargs(cfg))
+    assert sum(p.numel() for p in model.parameters()) == parameters
+
+
 def test_unknown_backend_and_level_are_rejected():
     with pytest.raises(ValueError, match="backend"):
         build_model("cosma_spatial", None, 10, hex_backend="nope")

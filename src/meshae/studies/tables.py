@@ -36,6 +36,9 @@ MODEL_LABELS = {
     "cclb_ae_template_ops": "CCLB-AE (template operators)", "cclb_ae_beams": "CCLB-AE",
     "cclb_ae_no_rec_loss": "CCLB-AE w/o reconstruction loss", "global_pooling_supervised": "w/o spectral pooling",
     **{f"cclb_k2_{k2}": f"CCLB-AE k2 = {k2}, F = {1040 // k2}" for k2 in (1, 5, 10, 20, 26, 40, 52, 65)},
+    **{f"cosma_{kind}_{variant}": f"{kind.capitalize()} CoSMA {label}" for kind in ("spatial", "spectral")
+       for variant, label in (("no_sa", "w/o surface-aware loss"), ("k4", "K = 4"), ("c8", "2^3 and 2^4 channels"),
+                              ("hr8", "hr_p = 8"))},
 }
 # our model names whose thesis rows carry another id in thesis_numbers.csv
 THESIS_MODEL_IDS = {"cosma_spatial": "spatial_cosma", "cosma_spectral": "spectral_cosma", "coma_syn": "coma",

@@ -46,8 +46,9 @@ def main() -> None:
             began = time.perf_counter()
             train_model(model, frames, settings)
             seconds = (time.perf_counter() - began) / args.epochs
-            print(f"{name:15s} {args.dataset}: {threads} thread(s), {n_patches} patches/epoch, "
-                  f"{seconds:.1f} s/epoch ({n_patches / seconds:.0f} patches/s), context {context:.1f} s, "
+            visits = n_patches * model.passes_per_epoch()  # one pass per patch rotation
+            print(f"{name:15s} {args.dataset}: {threads} thread(s), {n_patches} patches x {model.passes_per_epoch()} "
+                  f"passes/epoch, {seconds:.1f} s/epoch ({visits / seconds:.0f} patch visits/s), context {context:.1f} s, "
                   f"device {settings.device}, torch threads {torch.get_num_threads()}")
 
 

@@ -16,10 +16,12 @@ spiral_rings: [2, 2, 1, 1]
 dilation: [2, 2, 1, 1]
 spiral_lengths: null  # null: the authors' int(mean + 2 std) per level; or one fixed length per level
 reference_vertex: 0
+loss: l1  # the authors' training loss (mean absolute coordinate error); mse: eq. (2.3). For CoMA
+# on the horse L1 lowered the test RecErr from 7.57 to 6.16 (conf/model/coma.yaml); not re-measured here.
 train:  # the authors' settings (Neural3DMM code, DFAUST); the thesis gives none for its baselines.
   # Authors: Adam lr 1e-3 decayed by 0.99 per epoch (not used here; train.lr_decay=0.99
-  # train.lr_decay_every=1 sets it), weight decay 5e-5, batch 16, 300 epochs, L1 loss (ours: the
-  # loop's MSE, eq. 2.3). A constant 1e-3 converges: GALLOP horse test RecErr 12.5 after 60 epochs
+  # train.lr_decay_every=1 sets it), weight decay 5e-5, batch 16, 300 epochs, L1 loss. With the
+  # MSE loss a constant 1e-3 converges: GALLOP horse test RecErr 12.5 after 60 epochs
   # (weight decay 0), 6.92 after 300 (seed 0; thesis 4.7 ± 0.1; mean shape 108.7).
   lr: 1.0e-3
   weight_decay: 5.0e-5

@@ -311,7 +311,7 @@ def test_configs_compose_with_the_thesis_latent_sizes_and_paper_training():
     coma = compose_config(["dataset=gallop", "model=coma"])
     assert coma.model.latent_dim == 100  # Table 8.1
     assert model_kwargs(coma) == {"channels": [16, 16, 16, 32], "K": 6, "downsampling_factors": [4.0] * 4,
-                                  "backend": "sparse"}
+                                  "backend": "sparse", "loss": "l1"}  # the papers' L1
     settings = train_settings(to_plain(coma))
     # the paper's 8e-3 is for a decaying schedule the loop does not have (conf/model/coma.yaml)
     assert (settings.lr, settings.weight_decay, settings.epochs, settings.batch_size) == (1e-3, 0.0, 300, 16)
@@ -320,4 +320,5 @@ def test_configs_compose_with_the_thesis_latent_sizes_and_paper_training():
     model = build_model("neural3dmm", 153, neural.model.latent_dim, **{**model_kwargs(neural),
                                                                        "downsampling_factors": SYN_FACTORS})
     assert isinstance(model, Neural3DMM) and model.spiral_rings == [2, 2, 1, 1] and model.dilation == [2, 2, 1, 1]
+    assert model.loss_kind == "l1"
     assert isinstance(build_model("coma", 153, 10, **model_kwargs(coma)), CoMA)

@@ -106,13 +106,12 @@ def test_stage_hashes_change_only_with_what_the_stage_depends_on():
 def test_the_baselines_default_loss_leaves_their_hashes_as_before_the_key_existed():
     from omegaconf import OmegaConf
 
-    cfg = compose_config(["experiment=syn", "model=coma_syn"])
-    assert cfg.model.loss == "mse"
+    cfg = compose_config(["experiment=syn", "model=coma_syn", "model.loss=mse"])  # coma_syn trains with L1
     legacy = OmegaConf.to_container(cfg)  # the config as it was before model.loss existed
     del legacy["model"]["loss"]
     assert config_hash(OmegaConf.create(legacy), "train") == config_hash(cfg, "train")
-    l1 = compose_config(["experiment=syn", "model=coma_syn", "model.loss=l1"])
-    assert config_hash(l1, "train") != config_hash(cfg, "train")
+    l1 = compose_config(["experiment=syn", "model=coma_syn"])
+    assert l1.model.loss == "l1" and config_hash(l1, "train") != config_hash(cfg, "train")
 
 
 def test_flatten_for_mlflow_params():

@@ -320,7 +320,9 @@ def train_step(cfg: DictConfig) -> Path:
             "train_seconds": seconds, "parameters": models.n_parameters,
             "trained_on": [m.name for m in members if not m.test_only],
             "test_only": [m.name for m in members if m.test_only],
-            "final_train_loss": {name: history[-1]["train_loss"] for name, history in histories.items()}}
+            "final_train_loss": {name: history[-1]["train_loss"] for name, history in histories.items()},
+            # per epoch, for Table 8.10's convergence column (meshae.studies.convergence)
+            "train_loss_history": {name: [epoch["train_loss"] for epoch in history] for name, history in histories.items()}}
     out = _write_json(run_dir / "run.json", info)
     shutil.rmtree(resume_dir, ignore_errors=True)
     log.info("trained %s on %s (seed %d) in %.1f s -> %s", cfg.model.name, cfg.dataset.name, cfg.train.seed, seconds, run_dir)

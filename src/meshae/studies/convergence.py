@@ -42,8 +42,9 @@ def _mlflow_history(info: Mapping, key: str) -> list[float]:
     if not info.get("run_id") or not info.get("tracking_uri"):
         raise ValueError("the run has neither train_loss_history nor an MLflow run to read it from")
     client = open_client(info["tracking_uri"])
-    metrics = sorted(client.get_metric_history(info["run_id"], key), key=lambda m: m.step)
-    return [m.value for m in metrics]
+    # a resumed run logs again the epochs after its last checkpoint: the latest value of a step counts
+    latest = {m.step: m.value for m in sorted(client.get_metric_history(info["run_id"], key), key=lambda m: m.timestamp)}
+    return [latest[step] for step in sorted(latest)]
 
 
 def run_history(run_json: str | Path) -> tuple[dict[str, list[float]], float]:

@@ -138,3 +138,19 @@ def test_model_kwargs_from_typed_and_generic_model_configs(tmp_path, monkeypatch
     assert model_kwargs(generic) == {"hidden": [8], "activation": "tanh"}
     model = build_model(generic.model.arch, 153, generic.model.latent_dim, **model_kwargs(generic))
     assert model.encoder[0].out_features == 8 and type(model.encoder[1]).__name__ == "Tanh"
+
+
+def test_one_run_has_one_hash_whichever_experiment_composes_it():
+    """A CoSMA run's effective settings are ``train`` with ``model.train`` on top, and it batches
+    by patches: Tables 8.2 and 8.7 compose the same GALLOP run and must find it under one key."""
+    hashes = {experiment: config_hash(compose_config([f"experiment={experiment}", "dataset=gallop",
+                                                       "model=cosma_spectral"]), "train")
+              for experiment in ("table_8_2", "table_8_7")}
+    assert len(set(hashes.values())) == 1, hashes
+    base = compose_config(["experiment=table_8_2", "dataset=gallop", "model=cosma_spectral"])
+    assert config_hash(compose_config(["experiment=table_8_2", "dataset=gallop", "model=cosma_spectral",
+                                       "train.batch_size=3"]), "train") == config_hash(base, "train")
+    assert config_hash(compose_config(["experiment=table_8_2", "dataset=gallop", "model=cosma_spectral",
+                                       "train.lr=0.5"]), "train") == config_hash(base, "train")  # model.train wins
+    assert config_hash(compose_config(["experiment=table_8_2", "dataset=gallop", "model=cosma_spectral",
+                                       "model.train.lr=0.5"]), "train") != config_hash(base, "train")

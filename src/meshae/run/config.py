@@ -139,11 +139,23 @@ def to_plain(cfg: DictConfig, sections: Iterable[str] | None = None) -> dict[str
     return plain
 
 
+def _effective_train(plain: dict) -> dict:
+    """The train settings a run uses: ``train`` with ``model.train`` on top (as
+    :func:`meshae.run.steps.train_settings`), less ``batch_size`` where the model batches by
+    ``patches_per_batch``. Hashing these rather than the raw sections gives one run the same key
+    whichever experiment composes it (a CoSMA of Table 8.2 and of Table 8.7 is one run)."""
+    settings = {**plain["train"], **(plain["model"].pop("train", None) or {})}
+    if plain["model"].get("patches_per_batch") is not None:
+        settings.pop("batch_size", None)
+    return settings
+
+
 def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
     """Digest of what determines one stage's result (so only affected stages re-run).
 
     * ``prepare``: ``dataset.loader`` and ``dataset.params``.
-    * ``train``: dataset, model and train sections without evaluation-only keys
+    * ``train``: dataset, model and the effective train settings (:func:`_effective_train`)
+      without evaluation-only keys
       (``dataset.report_by/report_columns/shape_key``, ``model.eval_batch_size``) and without
       cosmetics (``train.progress/threads/checkpoint_every``); for a ``model.closed_form`` model
       only ``train.device`` (and the seed unless ``seed_independent``). Also the checkpoint
@@ -160,6 +172,7 @@ def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
         plain = to_plain(cfg, ["table"])
     else:
         plain = to_plain(cfg, ("dataset", "model", "train"))
+        plain["train"] = _effective_train(plain)
         for section, keys in _COSMETIC.items():
             for key in keys:
                 plain[section].pop(key, None)

@@ -28,3 +28,4 @@ external_tables:
   table_7_1: remesh.smk
   table_9_5: timeseries.smk
   table_9_5_cosma_reduced: timeseries.smk
+  table_8_10: convergence.smk

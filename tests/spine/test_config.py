@@ -154,3 +154,11 @@ def test_one_run_has_one_hash_whichever_experiment_composes_it():
                                        "train.lr=0.5"]), "train") == config_hash(base, "train")  # model.train wins
     assert config_hash(compose_config(["experiment=table_8_2", "dataset=gallop", "model=cosma_spectral",
                                        "model.train.lr=0.5"]), "train") != config_hash(base, "train")
+
+
+def test_table_8_10_plans_table_8_2s_own_runs():
+    """Table 8.10 reads the run.json of Table 8.2's CoSMA and CCLB-AE runs: the same run folders."""
+    of_8_2 = {(s.model, s.seed): s.run_dir for s in run_plan("table_8_2")}
+    of_8_10 = run_plan("table_8_10")
+    assert {s.model for s in of_8_10} == {"cosma_spatial", "cosma_spectral", "cclb_ae"} and len(of_8_10) == 9
+    assert all(s.run_dir == of_8_2[(s.model, s.seed)] for s in of_8_10)

@@ -15,8 +15,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from meshae.run.config import compose_config, config_hash, run_dir_of
-from meshae.run.steps import evaluate_step, prepare_step, table_step, train_step
+from meshae.run.config import ConfigError, compose_config, config_hash, run_dir_of
+from meshae.run.steps import convergence_table_step, evaluate_step, prepare_step, table_step, train_step
 
 TINY = ["experiment=smoke", "train.device=cpu"]
 
@@ -52,6 +52,17 @@ def test_tiny_end_to_end_and_mlflow_contents(tmp_path):
     assert table == tmp_path / "tables/smoke.md" and "| PCA" in text and "| FC-AE" in text
     csv = pd.read_csv(tmp_path / "tables/smoke.csv", index_col=0)
     assert float(csv.loc["FC-AE", "syn_tiny"]) == pytest.approx(fc["groups"]["syn_tiny"]["mean"] * 100, rel=1e-2)
+
+    # Table 8.10's columns from the same run: the loop records each epoch's seconds in run.json
+    fc_run = Path(run_dir_of(_cfg(tmp_path, "model=fc_ae"))) / "run.json"
+    (epoch_seconds,) = json.loads(fc_run.read_text())["epoch_seconds_history"].values()
+    assert len(epoch_seconds) == 2 and all(seconds > 0 for seconds in epoch_seconds)
+    convergence = convergence_table_step(_cfg(tmp_path, "table.name=smoke_convergence"), runs={"fc_ae": [fc_run]})
+    row = pd.read_csv(tmp_path / "tables/smoke_convergence.csv", index_col=0).loc["FC-AE"]
+    assert convergence.exists() and row["epochs"] == 2 and float(row["seconds per epoch"]) == pytest.approx(
+        sum(epoch_seconds) / 2, rel=1e-2)
+    with pytest.raises(ConfigError, match="not in table.models"):
+        convergence_table_step(_cfg(tmp_path), runs={"cosma_spectral": [fc_run]})
 
     client = MlflowClient(tracking_uri=f"sqlite:///{tmp_path / 'mlflow.db'}")
     experiment = client.get_experiment_by_name("smoke")

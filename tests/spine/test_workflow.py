@@ -66,6 +66,7 @@ def test_dry_run_of_thesis_leaves_external_tables_to_their_rule(tmp_path):
     assert jobs["thesis"] == 1 and jobs["table"] >= 2  # table_8_4 and table_8_5 need no real data
     if (ROOT / "workflow/rules/remesh.smk").exists():
         assert jobs.get("table_7_1_md") == 1 and "table_7_1" not in {k for k in jobs if k == "table"}
+    assert jobs.get("convergence_table") == 1 and f"{tmp_path}/tables/table_8_10.md" in output
 
 
 def test_schema_rejects_a_wrong_workflow_config_key():

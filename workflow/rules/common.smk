@@ -25,7 +25,9 @@ def run_index():
     from meshae.run.config import ConfigError
 
     index = {}
-    for table in EXPERIMENTS:  # external tables too: Table 9.5's study trains through the train rule
+    # external tables too (Table 9.5's study trains through the train rule), but after the
+    # reconstruction tables: a run both plan is named (MLflow experiment) by the reconstruction table
+    for table in sorted(EXPERIMENTS, key=lambda name: name in config["external_tables"]):
         try:
             specs = run_plan(table)
         except ConfigError:  # config["overrides"] may fit some experiments only (a SYN parameter)
@@ -258,3 +260,14 @@ def remesh_folder_input(wildcards):
     if not Path(folder).exists():
         raise WorkflowError(f"remesh_folder: {folder} does not exist")
     return folder
+
+
+def convergence_inputs(wildcards):
+    """{model: [run.json of each seed]} of the table's runs."""
+    runs = {}
+    for spec in run_plan(wildcards.table):
+        runs.setdefault(spec.model, []).append(f"{spec.run_dir}/run.json")
+    return runs
+
+
+CONVERGENCE_TABLE = "|".join(name for name, rule_file in config["external_tables"].items() if rule_file == "convergence.smk") or "\\b\\B"

@@ -1,9 +1,9 @@
 """The body of the workflow's thin scripts (``workflow/scripts/<stage>.py``).
 
-A Snakemake job of stage ``prepare`` / ``prepare_sr`` / ``train`` / ``evaluate`` / ``table`` composes its
-config from the job's wildcards, threads and the workflow's ``config["overrides"]`` — the same
-composition as the console scripts — and runs the stage's function of :mod:`meshae.run.steps`,
-with everything it prints or logs going to the job's log file.
+A Snakemake job of stage ``prepare`` / ``prepare_sr`` / ``train`` / ``evaluate`` / ``table`` /
+``convergence_table`` composes its config from the job's wildcards, threads and the workflow's
+``config["overrides"]`` — the same composition as the console scripts — and runs the stage's
+function of :mod:`meshae.run.steps`, with everything it prints or logs going to the job's log file.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from typing import Any, Iterator
 
 __all__ = ["job_logging", "job_overrides", "run_job"]
 
-STAGES = ("prepare", "prepare_sr", "train", "evaluate", "table")
+STAGES = ("prepare", "prepare_sr", "train", "evaluate", "table", "convergence_table")
 
 
 def job_overrides(stage: str, wildcards: Any, threads: int, workflow_config: dict, params: Any = None) -> list[str]:
@@ -81,6 +81,8 @@ def run_job(smk: Any, stage: str) -> None:
         try:
             if stage == "table":
                 steps.table_step(cfg, summaries=list(smk.input))
+            elif stage == "convergence_table":  # inputs named by model: each seed's run.json
+                steps.convergence_table_step(cfg, runs={model: list(paths) for model, paths in smk.input.items()})
             elif stage == "prepare_sr":
                 # the rule names its inputs: "prepared" and one remeshing per sequence name
                 steps.prepare_sr_step(cfg, remeshings={k: v for k, v in smk.input.items() if k != "prepared"})

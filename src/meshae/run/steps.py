@@ -322,7 +322,9 @@ def train_step(cfg: DictConfig) -> Path:
             "test_only": [m.name for m in members if m.test_only],
             "final_train_loss": {name: history[-1]["train_loss"] for name, history in histories.items()},
             # per epoch, for Table 8.10's convergence column (meshae.studies.convergence)
-            "train_loss_history": {name: [epoch["train_loss"] for epoch in history] for name, history in histories.items()}}
+            "train_loss_history": {name: [epoch["train_loss"] for epoch in history] for name, history in histories.items()},
+            "epoch_seconds_history": {name: [epoch.get("epoch_seconds") for epoch in history]
+                                      for name, history in histories.items()}}
     out = _write_json(run_dir / "run.json", info)
     shutil.rmtree(resume_dir, ignore_errors=True)
     log.info("trained %s on %s (seed %d) in %.1f s -> %s", cfg.model.name, cfg.dataset.name, cfg.train.seed, seconds, run_dir)
@@ -417,6 +419,25 @@ def evaluate_step(cfg: DictConfig) -> Path:
     log.info("evaluated %s on %s (seed %d): %s", cfg.model.name, cfg.dataset.name, cfg.train.seed,
              {k: round(v["mean"], 6) for k, v in groups.items()})
     return out
+
+
+def convergence_table_step(cfg: DictConfig, runs: Mapping[str, Sequence[str | Path]]) -> Path:
+    """Table 8.10 (§8.2.5) of ``cfg.table``'s models: seconds per epoch and the training loss
+    after 50 epochs against the last, from the ``run.json`` of each model's runs
+    (``{model: [run.json, ...]}``), beside the thesis's numbers."""
+    from meshae.studies.convergence import convergence_summary
+    from meshae.studies.tables import write_table
+
+    check_config(cfg)
+    unknown = sorted(set(runs) - set(cfg.table.models))
+    if unknown:
+        raise ConfigError(f"table {cfg.table.name}: runs of models {unknown} not in table.models {list(cfg.table.models)}")
+    frame = convergence_summary({model: runs[model] for model in cfg.table.models if model in runs},
+                                thesis_table=cfg.table.thesis_table or "", setting=cfg.dataset.name)
+    notes = list(cfg.table.notes) + [f"runs: {sum(len(paths) for paths in runs.values())}"]
+    _, md_path = write_table(frame, cfg.paths.tables, cfg.table.name, title=cfg.table.title, notes=notes)
+    log.info("wrote %s", md_path)
+    return md_path
 
 
 def _write_figure(path: Path, make) -> Path | None:

@@ -343,7 +343,9 @@ def train_model(
     epoch_log = None if settings.progress else _EpochLog(description, start_epoch, settings.epochs)
     for epoch in bar:
         batches = epoch_batches(sizes, batch_sizes, settings.seed, epoch, passes=model.passes_per_epoch())
+        epoch_began = time.perf_counter()
         metrics = _train_epoch(model, optimizer, data, batches, epoch, settings, description)
+        metrics["epoch_seconds"] = time.perf_counter() - epoch_began  # Table 8.10's runtime, resumed runs included
         result.history.append(metrics)
         bar.set_postfix(loss=f"{metrics['train_loss']:.3g}")
         if epoch_log is not None:

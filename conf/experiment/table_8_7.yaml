@@ -9,7 +9,7 @@ table:
   thesis_table: "8.7"
   title: "Table 8.7: train here, test there (patch models across datasets)"
   datasets: [gallop, beams]
-  models: [patch_pca]
+  models: [patch_pca, cosma_spatial, cosma_spectral]  # the CoSMAs at the thesis setting: their GALLOP runs are Table 8.2's
   seeds: [0, 1, 2]
   test_on:
     gallop: [beams]

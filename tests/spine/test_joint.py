@@ -225,13 +225,14 @@ def test_run_plan_of_an_out_of_distribution_table_names_both_sides():
     from meshae.run.config import run_plan
 
     plan = run_plan("table_8_7")
-    cross = {(s.dataset, s.test_dataset): s for s in plan if s.test_dataset}
-    assert set(cross) == {("gallop", "beams"), ("beams", "gallop")}
-    own = {s.dataset: s for s in plan if not s.test_dataset}
-    for (train, test), spec in cross.items():
-        assert spec.run_dir == own[train].run_dir  # one training run, two evaluations
+    cross = {(s.dataset, s.test_dataset, s.model, s.seed): s for s in plan if s.test_dataset}
+    assert {key[:2] for key in cross} == {("gallop", "beams"), ("beams", "gallop")}
+    own = {(s.dataset, s.model, s.seed): s for s in plan if not s.test_dataset}
+    assert {key[2] for key in cross} == {key[1] for key in own} >= {"patch_pca", "cosma_spectral"}
+    for (train, test, model, seed), spec in cross.items():
+        assert spec.run_dir == own[(train, model, seed)].run_dir  # one training run, two evaluations
         assert spec.eval_dir.endswith(f"/on_{test}") and spec.prepared_sr.endswith(f"prepare_sr/{test}")
-        assert spec.evaluate_hash != own[train].evaluate_hash
+        assert spec.evaluate_hash != own[(train, model, seed)].evaluate_hash
 
 
 def test_syn_is_one_valid_level_4_patch():

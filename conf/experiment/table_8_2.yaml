@@ -1,7 +1,7 @@
 # @package _global_
 # Table 8.2 (§8.2.1): GALLOP, one model per animal for the baselines; one joint model for the
 # patch models (patch PCA, the CoSMAs) and the CCLB-AE. The CoSMAs at the thesis setting (150 epochs,
-# model.train): ~70 min (spectral) / ~66 min (spatial) per seed on one CPU core.
+# model.train): ~41 min (spectral) / ~29 min (spatial) per seed on 2 CPU cores with 2 threads (2026-12-20).
 defaults:
   - override /dataset: gallop
 table:

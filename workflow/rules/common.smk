@@ -175,7 +175,12 @@ def remesh_table_notes(wildcards):
 
 # Time-series study (rules/timeseries.smk).
 
-TIMESERIES_TABLE = "|".join(name for name, rule_file in config["external_tables"].items() if rule_file == "timeseries.smk") or "\\b\\B"
+def external_table_pattern(rule_file):
+    """Wildcard pattern of the config["external_tables"] built by ``rule_file`` (none: matches nothing)."""
+    return "|".join(name for name, owner in config["external_tables"].items() if owner == rule_file) or "\\b\\B"
+
+
+TIMESERIES_TABLE = external_table_pattern("timeseries.smk")
 
 
 def timeseries_run(wildcards):
@@ -270,4 +275,4 @@ def convergence_inputs(wildcards):
     return runs
 
 
-CONVERGENCE_TABLE = "|".join(name for name, rule_file in config["external_tables"].items() if rule_file == "convergence.smk") or "\\b\\B"
+CONVERGENCE_TABLE = external_table_pattern("convergence.smk")

@@ -15,7 +15,7 @@ table:
   thesis_table: "8.2"
   title: "Table 8.2, CoSMAs in a REDUCED setting (30 epochs = 90 rotation passes, 1 seed; thesis: 150 epochs, 3 seeds)"
   datasets: [gallop]
-  models: [cosma_spatial, cosma_spectral]
+  models: [cosma_spatial, cosma_spectral, cosma_spectral_scaled]
   seeds: [0]
   columns: [horse, camel, elephant]
   include_thesis_models: false

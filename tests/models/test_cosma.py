@@ -331,3 +331,51 @@ def test_reinitialization_keeps_the_layers_own_initialization():
             bound = conv.gain * np.sqrt(6.0 / (fan_in + fan_out))
             largest = float(lin.weight.detach().abs().max())
             assert 0.5 * bound < largest <= bound + 1e-7
+
+
+def test_auto_patch_scale_makes_training_patches_unit_rms_and_keeps_mesh_units(sphere):
+    """patch_scale="auto" (ours): the centred unpadded training patches enter the network with RMS 1;
+    normalize/denormalize still round-trip, and the loss is in the mesh's units whatever the scale."""
+    sr, info, frames = sphere
+    model = _model("cosma_spectral", info, patch_scale="auto")
+    model.setup({"ico": frames})
+    patches = extract_patches(frames, torch.as_tensor(sr.patch_vertices))
+    rms = float(torch.sqrt(((patches - patches.mean(dim=2, keepdim=True)) ** 2).mean()))
+    assert float(model.input_scale) == pytest.approx(1 / rms, rel=1e-5)
+    inputs, state = model.normalize(frames[:2], "ico")
+    assert float(torch.sqrt((inputs[:, :, model.patch_nodes] ** 2).mean())) == pytest.approx(1.0, rel=0.1)
+    torch.testing.assert_close(model.denormalize(inputs[:, :, model.patch_nodes], state, "ico"), frames[:2], atol=1e-5, rtol=0)
+    # a decoder that outputs zero: the loss is the mean weighted |patch|^2 in mesh units, scaled or not
+    unscaled = _model("cosma_spectral", info, rotation_augment=False)
+    scaled = _model("cosma_spectral", info, rotation_augment=False, patch_scale=40.0)
+    for net in (unscaled, scaled):
+        with torch.no_grad():
+            for p in net.decoder.parameters():
+                p.zero_()
+    torch.testing.assert_close(scaled.training_loss(frames[:3], "ico"), unscaled.training_loss(frames[:3], "ico"))
+    with pytest.raises(ValueError, match="patch_scale"):
+        build_model("cosma_spectral", None, 10, patch_scale=0.0)
+
+
+def test_a_model_saved_before_patch_scale_existed_loads_unscaled(sphere):
+    _, info, frames = sphere
+    model = _model("cosma_spectral", info, patch_scale=3.0)
+    state = {k: v for k, v in model.state_dict().items() if k != "input_scale"}
+    fresh = _model("cosma_spectral", info, patch_scale=3.0)
+    fresh.load_state_dict(state)
+    assert float(fresh.input_scale) == 1.0
+
+
+def test_unit_rms_patches_reach_the_curved_part_of_elu_where_unscaled_ones_do_not(sphere):
+    """The reason for patch_scale (README): on unscaled small patches ELU stays linear to first
+    order. Scaled to unit RMS the pre-activations reach ELU's curved part at initialization already."""
+    _, info, frames = sphere
+    small = frames * 0.02  # patch sizes of a GALLOP animal at rl = 4 in its [-1, 1] frame
+    fractions = {}
+    for scale in (1.0, "auto"):
+        model = _model("cosma_spectral", info, patch_scale=scale)
+        model.setup({"ico": small})
+        inputs, _ = model.normalize(small[:2], "ico")
+        x = model.encoder["conv1"](inputs.reshape(-1, model.n_nodes, 3).transpose(1, 2))
+        fractions[scale] = float((x < -0.1).float().mean())  # where ELU bends (ELU(-0.1) = -0.095)
+    assert fractions[1.0] == 0.0 and fractions["auto"] > 0.05

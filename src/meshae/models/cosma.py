@@ -181,11 +181,30 @@ class CoSMA(PatchModel):
             over the three rotated copies of every patch (:meth:`passes_per_epoch`).
         patches_per_batch: batches of about this many patches (the authors': 100), see
             :meth:`PatchModel.frames_per_batch`; None: ``train.batch_size`` frames.
+        patch_scale: factor on the centred patch coordinates before the network (and its inverse
+            after): ``1.0`` feeds the patches as the thesis does (coordinates of a mesh in [-1, 1]);
+            ``"auto"`` makes the centred training patches unit-RMS (:meth:`setup`). See
+            :attr:`PATCH_SCALE_NOTE`.
     """
 
+    PATCH_SCALE_NOTE = (
+        "At rl = 4 a GALLOP patch spans a few hundredths of the [-1, 1] frame, so the spectral CoSMA's "
+        "pre-activations stay near 0.01 and ELU (linear to first order there) leaves the trained network "
+        "effectively linear: replacing ELU by the identity changes its training loss by < 1 %. Unit-RMS "
+        "patches (patch_scale='auto') make it nonlinear (the identity then triples the loss) but give the "
+        "same RecErr (30 epochs: 1.75 / 6.09 / 32.9 against 1.75 / 5.98 / 32.9): linearity is not what "
+        "limits it (README, 'Our CoSMAs on GALLOP'). ReLU is scale-free: the spatial CoSMA is unaffected."
+    )
+
     def __init__(self, latent_dim: int = 10, level: int = 4, padding: int = 2, channels: Sequence[int] = (16, 32),
-                 surface_aware: bool = True, rotation_augment: bool = True, patches_per_batch: int | None = None):
+                 surface_aware: bool = True, rotation_augment: bool = True, patches_per_batch: int | None = None,
+                 patch_scale: float | str = 1.0):
         super().__init__(latent_dim, level, patches_per_batch)
+        if patch_scale != "auto" and not (isinstance(patch_scale, (int, float)) and patch_scale > 0):
+            raise ValueError(f"{type(self).__name__}: patch_scale must be a positive number or 'auto', got {patch_scale!r}")
+        self.patch_scale = patch_scale
+        # the factor in use; persistent, so a saved model keeps the one fitted by setup()
+        self.register_buffer("input_scale", torch.tensor(1.0 if patch_scale == "auto" else float(patch_scale)))
         if level < 2:
             raise ValueError(f"{type(self).__name__} pools twice: refinement level must be at least 2, got {level}")
         channels = [int(c) for c in channels]
@@ -208,6 +227,27 @@ class CoSMA(PatchModel):
     def passes_per_epoch(self) -> int:
         return 3 if self.rotation_augment else 1
 
+    def _load_from_state_dict(self, state_dict, prefix, *args, **kwargs):
+        # models saved before patch_scale existed were trained on unscaled patches
+        # (as BatchNorm fills in a missing num_batches_tracked)
+        state_dict.setdefault(prefix + "input_scale", torch.tensor(1.0))
+        super()._load_from_state_dict(state_dict, prefix, *args, **kwargs)
+
+    def setup(self, train) -> None:
+        """With ``patch_scale="auto"``: ``input_scale = 1 / RMS`` of the centred (unpadded)
+        patch coordinates of all training frames ``{key: (T, n, 3)}``."""
+        if self.patch_scale != "auto":
+            return
+        total, count = 0.0, 0
+        for key, frames in train.items():
+            patches = frames[:, self._context(key, frames.device).patches]
+            centred = patches - patches.mean(dim=2, keepdim=True)
+            total += float((centred.double() ** 2).sum())
+            count += centred.numel()
+        if count == 0 or total <= 0.0:
+            raise ValueError(f"{type(self).__name__}: patch_scale='auto' needs non-degenerate training patches")
+        self.input_scale.fill_(1.0 / np.sqrt(total / count))
+
     # ----------------------------------------------------------------- context
 
     def build_context(self, info: ConnectivityInfo) -> None:
@@ -224,11 +264,15 @@ class CoSMA(PatchModel):
         is given) and the patch centres ``(B, nb, 1, 3)`` (means of the unpadded patches, §8.4)."""
         context = self._context(key, vertices.device)
         centres = vertices[:, context.patches].mean(dim=2, keepdim=True)
-        padded = pad_patches(vertices, context.index, context.weight) - centres
+        padded = (pad_patches(vertices, context.index, context.weight) - centres) * self.input_scale
         if rotations is not None:
             order = self.node_rotations[rotations]  # (B, nb, n_nodes)
             padded = torch.gather(padded, 2, order[..., None].expand(-1, -1, -1, padded.shape[-1]))
         return padded, centres
+
+    def denormalize(self, output, state, key=None):
+        """Undo the patch scale, add the centres back, average shared vertices."""
+        return super().denormalize(output / self.input_scale, state, key)
 
     # ----------------------------------------------------------------- autoencoder
 
@@ -285,7 +329,8 @@ class CoSMA(PatchModel):
             weights = self._context(key, vertices.device).surface_weight  # (nb, P)
             if batch.rotations is not None:
                 weights = torch.gather(weights.expand(vertices.shape[0], -1, -1), 2, self.patch_rotations[batch.rotations])
-        return self.patch_loss(reconstruction, target, weights)
+        # in the mesh's units whatever input_scale is (one loss scale for every run)
+        return self.patch_loss(reconstruction, target, weights) / self.input_scale ** 2
 
 
 @register_model("cosma_spatial")
@@ -301,8 +346,10 @@ class SpatialCoSMA(CoSMA):
 
     def __init__(self, latent_dim: int = 10, level: int = 4, padding: int = 2, channels: Sequence[int] = (16, 32),
                  kernel_sizes: Sequence[int] = (2, 1, 1, 2, 1), surface_aware: bool = True, rotation_augment: bool = True,
-                 hex_backend: str = DEFAULT_HEX_BACKEND, patches_per_batch: int | None = None):
-        super().__init__(latent_dim, level, padding, channels, surface_aware, rotation_augment, patches_per_batch)
+                 hex_backend: str = DEFAULT_HEX_BACKEND, patches_per_batch: int | None = None,
+                 patch_scale: float | str = 1.0):
+        super().__init__(latent_dim, level, padding, channels, surface_aware, rotation_augment, patches_per_batch,
+                         patch_scale)
         kernel_sizes = [int(k) for k in kernel_sizes]
         if len(kernel_sizes) != 5:
             raise ValueError(f"SpatialCoSMA has five hexagonal convolutions: kernel_sizes needs five entries, got {kernel_sizes}")
@@ -358,8 +405,10 @@ class SpectralCoSMA(CoSMA):
 
     def __init__(self, latent_dim: int = 10, level: int = 4, padding: int = 2, channels: Sequence[int] = (16, 32),
                  K: int = 6, surface_aware: bool = True, rotation_augment: bool = True,
-                 cheb_backend: str = DEFAULT_CHEB_BACKEND, patches_per_batch: int | None = None):
-        super().__init__(latent_dim, level, padding, channels, surface_aware, rotation_augment, patches_per_batch)
+                 cheb_backend: str = DEFAULT_CHEB_BACKEND, patches_per_batch: int | None = None,
+                 patch_scale: float | str = 1.0):
+        super().__init__(latent_dim, level, padding, channels, surface_aware, rotation_augment, patches_per_batch,
+                         patch_scale)
         self.K = int(K)
         g0, g1, g2 = self.hierarchy.grids
         c1, c2 = self.channels

@@ -112,6 +112,7 @@ class CoSMASpatialConfig(ModelConfig):
     rotation_augment: bool = True  # random 0/120/240 degree patch rotations (§8.1)
     hex_backend: str = "axial"  # axial | hexagdly | gather (same outputs)
     patches_per_batch: Optional[int] = 100  # training batches of ~100 patches (the authors'); null: train.batch_size frames
+    patch_scale: Any = 1.0  # factor on the centred patches: 1.0 the thesis's input; "auto" unit RMS (CoSMA.setup)
 
 
 @dataclass
@@ -126,6 +127,7 @@ class CoSMASpectralConfig(ModelConfig):
     rotation_augment: bool = True
     cheb_backend: str = "auto"  # auto (sparse on CPU, dense on GPU) | dense | sparse | stencil | pyg (same outputs)
     patches_per_batch: Optional[int] = 100  # training batches of ~100 patches (the authors'); null: train.batch_size frames
+    patch_scale: Any = 1.0  # factor on the centred patches: 1.0 the thesis's input; "auto" unit RMS (CoSMA.setup)
 
 
 @dataclass

@@ -20,7 +20,8 @@ from meshae.models.base import register_model
 from meshae.remesh.collection import load_sr_collection
 from meshae.remesh.pipeline import remesh_mesh, save_remeshing
 from meshae.run.remesh_jobs import remesh_config
-from meshae.studies.reconstruction import fit_models, normalize_sequences, per_shape_errors, reconstruct_irregular, summarize
+from meshae.studies.reconstruction import (fit_models, normalize_sequences, per_shape_errors, reconstruct,
+                                          reconstruct_irregular, summarize)
 from meshae.training import TrainSettings, load_checkpoint, train_model
 from meshae.training.bundle import load_model_bundle, save_model_bundle
 
@@ -119,8 +120,23 @@ def test_joint_model_trained_on_two_connectivities_through_the_console_scripts(r
     assert models.joint is not None and set(models.joint.connectivities) == set(COMPONENTS)
     assert info["parameters"] == sum(p.numel() for p in models.joint.parameters()) == models.n_parameters
     assert info["trained_on"] == COMPONENTS and list(info["final_train_loss"]) == ["joint"]
+    # the run records the remeshings it learned on; evaluating it on another one is refused
+    remeshings = {m.name: m.semiregular.sequence.info["remeshing"]["key"][:12] for m in _members(results)}
+    assert info["remeshings"] == remeshings
+    run_json = (run_dir / "run.json").read_text()
+    (run_dir / "run.json").write_text(json.dumps({**info, "remeshings": {**remeshings, "rail_left": "0" * 12}}))
+    try:
+        refused = _run("meshae-evaluate", *common)
+    finally:
+        (run_dir / "run.json").write_text(run_json)
+    assert refused.returncode != 0 and "rail_left: trained on 000000000000, now " + remeshings["rail_left"] in refused.stdout + refused.stderr
     per_shape = pd.read_csv(results / "evaluate/adhoc/beams/patch_fc_ae/seed0/per_shape.csv")
     assert set(per_shape["sequence"]) == set(COMPONENTS) and set(per_shape["model_input"]) == {"semiregular"}
+    for member in _members(results):  # model_mse: the error on the SR mesh, before the carry to the irregular one
+        inputs = member.inputs("semiregular", "test").astype(np.float64)
+        on_sr = reconstruct(models.joint, inputs, device="cpu", key=member.name)
+        np.testing.assert_allclose(per_shape.loc[per_shape["sequence"] == member.name, "model_mse"],
+                                   ((on_sr - inputs) ** 2).sum(-1).mean(-1), rtol=1e-4)
     sizes = per_shape.groupby("sequence")["n_vertices"].first()
     assert sizes["rail_left"] != sizes["crash_box_left"]  # two connectivities, one model, irregular RecErr
     # the concatenated patch embeddings of every test frame: (frames, #patches x hr_p)

@@ -320,6 +320,7 @@ def train_step(cfg: DictConfig) -> Path:
             "train_seconds": seconds, "parameters": models.n_parameters,
             "trained_on": [m.name for m in members if not m.test_only],
             "test_only": [m.name for m in members if m.test_only],
+            "remeshings": remeshing_keys(members),
             "final_train_loss": {name: history[-1]["train_loss"] for name, history in histories.items()},
             # per epoch, for Table 8.10's convergence column (meshae.studies.convergence)
             "train_loss_history": {name: [epoch["train_loss"] for epoch in history] for name, history in histories.items()},
@@ -329,6 +330,27 @@ def train_step(cfg: DictConfig) -> Path:
     shutil.rmtree(resume_dir, ignore_errors=True)
     log.info("trained %s on %s (seed %d) in %.1f s -> %s", cfg.model.name, cfg.dataset.name, cfg.train.seed, seconds, run_dir)
     return out
+
+
+def remeshing_keys(members) -> dict[str, str]:
+    """``{sequence: remeshing key}`` of the members an SR model sees (none for SYN, which is SR
+    natively, or for models of the irregular meshes): the provenance ``run.json`` records."""
+    keys = {}
+    for member in members:
+        remeshing = member.semiregular.sequence.info.get("remeshing") if member.semiregular is not None else None
+        if remeshing and remeshing.get("key"):
+            keys[member.name] = str(remeshing["key"])[:12]
+    return keys
+
+
+def check_same_remeshings(trained: Mapping[str, str], current: Mapping[str, str], run_dir: Path) -> None:
+    """Refuse to evaluate an SR model on another remeshing than it was trained on: the run's key
+    (its config hash) does not name the remeshing, which lives in ``paths.prepared_sr``."""
+    changed = {name: (key, current[name]) for name, key in trained.items() if name in current and current[name] != key}
+    if changed:
+        listed = ", ".join(f"{name}: trained on {old}, now {new}" for name, (old, new) in sorted(changed.items()))
+        raise ValueError(f"{run_dir}: the SR collection changed since training ({listed}); retrain this run "
+                         "(delete its run directory or `snakemake --forcerun train`)")
 
 
 def evaluate_step(cfg: DictConfig) -> Path:
@@ -361,6 +383,8 @@ def evaluate_step(cfg: DictConfig) -> Path:
     kind = next(iter(models.units().values())).input_kind
     test_cfg, suffix = _test_config(cfg)
     members = load_members(test_cfg, kind)
+    if not suffix:  # the training dataset itself: its SR models must see the remeshing they learned on
+        check_same_remeshings(run_info.get("remeshings") or {}, remeshing_keys(members), run_dir)
     dataset = test_cfg.dataset
     shape_key = list(dataset.shape_key) if dataset.shape_key else None
     embeddings: dict = {}
@@ -393,6 +417,8 @@ def evaluate_step(cfg: DictConfig) -> Path:
         scale, scaled = float(cfg.table.scale), scaled_suffix(cfg.table.scale)
         metrics = {}
         for column, stats in groups.items():
+            if "model_mse" in stats:
+                metrics[f"model_mse/{column}"] = stats["model_mse"]
             for stat in ("mean", "std", "median"):
                 metrics[f"rec_err_{stat}/{column}"] = stats[stat]
                 if scaled:

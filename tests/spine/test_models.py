@@ -111,3 +111,6 @@ def test_shape_key_sums_components_of_one_shape():
     expected = per_component.groupby("step")["rec_err"].sum().to_numpy()
     np.testing.assert_allclose(joined["rec_err"].to_numpy(), expected)
     assert set(joined["n_components"]) == {2} and set(joined["n_vertices"]) == {40}
+    # on the irregular mesh itself the model-mesh MSE is RecErr per vertex; summaries carry its mean
+    np.testing.assert_allclose(per_component["model_mse"], per_component["rec_err"] / per_component["n_vertices"], rtol=1e-10)
+    assert summarize(per_component)["dataset"]["model_mse"] == pytest.approx(per_component["model_mse"].mean())

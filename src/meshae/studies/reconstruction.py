@@ -242,12 +242,21 @@ def reconstruct_irregular(model: MeshAutoencoder, member: CollectionMember, spli
     """Reconstructions of a member's ``split`` frames on its *irregular* mesh (§8.2): SR models
     reconstruct the SR frames and the result is carried back with the SR→IR parametrization.
     A joint model learns a connectivity it does not know yet (mesh only) first."""
+    _, outputs = reconstruct_model_mesh(model, member, split, batch_size, device, embeddings)
+    return member.to_irregular(outputs, model.input_kind)
+
+
+def reconstruct_model_mesh(model: MeshAutoencoder, member: CollectionMember, split: str = "test",
+                           batch_size: int = 64, device: str = "auto",
+                           embeddings: list | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``(inputs, reconstructions)`` of a member's ``split`` frames on the mesh the model sees
+    (the SR mesh for SR models), before anything is carried to the irregular mesh."""
     kind = model.input_kind
     if not model.per_connectivity and member.name not in model.connectivities:
         model.add_connectivity(member.connectivity(kind))
-    outputs = reconstruct(model, member.inputs(kind, split), batch_size=batch_size, device=device, key=member.name,
-                          embeddings=embeddings)
-    return member.to_irregular(outputs, kind)
+    inputs = member.inputs(kind, split)
+    outputs = reconstruct(model, inputs, batch_size=batch_size, device=device, key=member.name, embeddings=embeddings)
+    return inputs, outputs
 
 
 def per_shape_errors(
@@ -262,7 +271,11 @@ def per_shape_errors(
     """RecErr, eq. (8.1), of every ``split`` frame of every member on its irregular mesh, one row per shape.
 
     Columns: ``sequence, connectivity, model_input, test_only, frame, frame_label, n_vertices
-    (irregular), n_model_vertices, rec_err`` and the sequences' per-frame attributes. With
+    (irregular), n_model_vertices, rec_err, model_mse`` and the sequences' per-frame attributes
+    (``model_mse``: the mean over the model's own vertices — the SR mesh for SR models — of
+    ``|v - v_rec|²`` against the model's input frame, the "Mean Squared Error" the CoSMA authors'
+    test script logs; for an irregular-mesh model ``rec_err / n_vertices``; with a ``shape_key``
+    the mean over the shape's components). With
     ``shape_key`` (attribute names, e.g. ``["simulation", "timestep"]``) the frames of different
     sequences that share those attribute values form one shape: their errors are summed (the
     sum of eq. (8.1) runs over all of the shape's vertices).
@@ -283,7 +296,10 @@ def per_shape_errors(
         model = models.model_for(member.name)
         truth = member.sequence.vertices[indices].astype(np.float64)
         latents: list[np.ndarray] = []
-        errors = reconstruction_error(truth, reconstruct_irregular(model, member, split, batch_size, device, latents))
+        inputs, outputs = reconstruct_model_mesh(model, member, split, batch_size, device, latents)
+        errors = reconstruction_error(truth, member.to_irregular(outputs, model.input_kind))
+        # what the CoSMA authors' test script reports: mean over the model's (SR) vertices
+        model_mse = ((outputs - inputs.astype(np.float64)) ** 2).sum(axis=-1).mean(axis=-1)
         if embeddings is not None:
             embeddings[member.name] = np.concatenate(latents)
         frame = {
@@ -291,7 +307,7 @@ def per_shape_errors(
             "model_input": model.input_kind, "test_only": member.test_only,
             "frame": indices, "frame_label": [member.sequence.frame_labels[i] for i in indices],
             "n_vertices": member.sequence.n_vertices,
-            "n_model_vertices": member.inputs(model.input_kind, first=1).shape[1], "rec_err": errors,
+            "n_model_vertices": inputs.shape[1], "rec_err": errors, "model_mse": model_mse,
         }
         for key, values in member.sequence.attributes.items():
             frame[key] = [values[i] for i in indices]
@@ -305,14 +321,15 @@ def per_shape_errors(
             raise ValueError(f"shape_key attributes {absent} are not attributes of the sequences")
         grouped = table.groupby(list(shape_key), sort=True)
         table = grouped.agg(
-            rec_err=("rec_err", "sum"), n_vertices=("n_vertices", "sum"),
+            rec_err=("rec_err", "sum"), n_vertices=("n_vertices", "sum"), model_mse=("model_mse", "mean"),
             n_components=("sequence", "nunique"), sequence=("sequence", lambda s: "+".join(sorted(set(s)))),
         ).reset_index()
     return table
 
 
 def summarize(per_shape: pd.DataFrame, by: str | None = None, dataset: str = "dataset") -> dict[str, dict[str, float]]:
-    """``{group: {mean, std, median, n_shapes}}`` of the per-shape RecErr.
+    """``{group: {mean, std, median, n_shapes}}`` of the per-shape RecErr (and the mean ``model_mse``
+    where the table has that column, :func:`per_shape_errors`).
 
     ``by=None`` reports one group named ``dataset``; ``by="sequence"`` one per sequence.
     The std is the population standard deviation over shapes (the spread over seeds is the
@@ -326,4 +343,6 @@ def summarize(per_shape: pd.DataFrame, by: str | None = None, dataset: str = "da
             "mean": float(values.mean()), "std": float(values.std()),
             "median": float(np.median(values)), "n_shapes": int(values.size),
         }
+        if "model_mse" in frame:  # per shape: mean over the model's vertices (per_shape_errors)
+            summary[str(name)]["model_mse"] = float(frame["model_mse"].to_numpy(dtype=np.float64).mean())
     return summary

@@ -18,6 +18,9 @@ def run_plan(table):
     return tuple(plan(table, [*config["overrides"], f"paths.results={RESULTS}"]))
 
 
+SKIPPED_TABLES = {}  # table -> why config["overrides"] do not compose with it (run_index)
+
+
 @functools.lru_cache(maxsize=None)
 def run_index():
     """{(dataset, model, run key): RunSpec} over every experiment: a training run is named by its
@@ -30,7 +33,8 @@ def run_index():
     for table in sorted(EXPERIMENTS, key=lambda name: name in config["external_tables"]):
         try:
             specs = run_plan(table)
-        except ConfigError:  # config["overrides"] may fit some experiments only (a SYN parameter)
+        except ConfigError as error:  # config["overrides"] may fit some experiments only (a SYN parameter)
+            SKIPPED_TABLES[table] = str(error).splitlines()[0]
             continue
         for spec in specs:
             index.setdefault((spec.dataset, spec.model, spec.run_key), spec)
@@ -41,7 +45,9 @@ def train_spec(wildcards):
     """The RunSpec of a train job's wildcards (dataset, model, run = seed<k>-<hash>)."""
     spec = run_index().get((wildcards.dataset, wildcards.model, wildcards.run))
     if spec is None:
-        raise ValueError(f"train/{wildcards.dataset}/{wildcards.model}/{wildcards.run} is no run of any experiment")
+        skipped = "".join(f"\n  {table}: {why}" for table, why in sorted(SKIPPED_TABLES.items()))
+        raise ValueError(f"train/{wildcards.dataset}/{wildcards.model}/{wildcards.run} is no run of any experiment"
+                         + (f"; config overrides {config['overrides']} left out these tables:{skipped}" if skipped else ""))
     return spec
 
 

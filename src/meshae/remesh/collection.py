@@ -35,6 +35,7 @@ from meshae.utils.atomic import atomic_path, atomic_write_text
 
 __all__ = [
     "SemiRegularSequence", "semiregular_sequence", "native_semiregular", "identity_map", "patch_table_of_grid",
+    "patch_table_of_semiregular",
     "save_sr_collection", "load_sr_collection", "prepare_sr_collection",
 ]
 
@@ -121,6 +122,67 @@ def patch_table_of_grid(barycentric: np.ndarray, level: int) -> np.ndarray:
     if (table < 0).any() or len(i) != len(table):
         raise MeshDataError(f"{len(i)} barycentric points are not the {len(table)} points of a level-{level} grid")
     return table[None]
+
+
+def patch_table_of_semiregular(faces: np.ndarray, base_faces: np.ndarray, level: int) -> np.ndarray:
+    """``(nb, P)`` patch table of an SR mesh made elsewhere (the authors' GALLOP SR meshes,
+    SOURCES.md 1c) from its connectivity alone: ``faces`` of the SR mesh and ``base_faces`` of its
+    base mesh, whose vertices are the SR mesh's first vertices (as :mod:`meshae.remesh.subdivide`
+    orders them).
+
+    Row 0 of a patch (corner ``a`` to corner ``b``) is walked together with row 1, one up and one
+    down triangle at a time, from the SR face at ``a`` that starts it; every further row is the
+    apex of the up triangles on the row below. Every SR face at ``a`` is tried; the one whose rows
+    end at the other two corners fixes the patch, oriented as the SR faces (``base_faces`` may be
+    oriented either way). Written here because no mesh library recovers a subdivision hierarchy
+    from a bare SR mesh; vectorized over (base face, start face) pairs.
+
+    Raises:
+        MeshDataError: a base face has no such patch, or the patches do not give the SR faces back.
+    """
+    faces, base_faces = np.asarray(faces, dtype=np.int64), np.asarray(base_faces, dtype=np.int64)
+    side, n = 2**int(level), int(faces.max()) + 1
+    if base_faces.max() >= n:
+        raise MeshDataError(f"base faces index vertex {int(base_faces.max())}, the SR mesh has {n}")
+    keys = np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]) @ np.array([n, 1])
+    apex = np.concatenate([faces[:, 2], faces[:, 0], faces[:, 1]])  # opposite the directed edge
+    order = np.argsort(keys)
+    keys, apex = keys[order], apex[order]
+
+    def opposite(u, v):  # the third vertex of the SR face holding the directed edge u -> v, else -1
+        key = u * n + v
+        at = np.clip(np.searchsorted(keys, key), 0, len(keys) - 1)
+        return np.where((u >= 0) & (v >= 0) & (keys[at] == key), apex[at], -1)
+
+    # candidate starts: every SR face at every base face's first corner, rotated to begin there
+    patch_of, start = [], []
+    for slot in range(3):
+        holds = faces[:, slot]
+        pairs = np.nonzero(holds[None, :] == base_faces[:, 0][:, None])
+        patch_of.append(pairs[0])
+        start.append(np.roll(faces[pairs[1]], -slot, axis=1))
+    patch_of, start = np.concatenate(patch_of), np.concatenate(start)
+    rows = [[start[:, 0], start[:, 1]], [start[:, 2]]]  # rows[j][i] = grid point (i, j)
+    for i in range(side - 1):
+        rows[1].append(opposite(rows[1][i], rows[0][i + 1]))  # down triangle (i, 0)
+        rows[0].append(opposite(rows[1][i + 1], rows[0][i + 1]))  # up triangle (i + 1, 0)
+    for j in range(1, side):  # the apexes of the up triangles on row j
+        rows.append([opposite(rows[j][i], rows[j][i + 1]) for i in range(side - j)])
+    grid = np.stack([rows[j][i] for i in range(side + 1) for j in range(side + 1 - i)], axis=1)
+    ends = grid[:, [grid_index(side, 0, side), grid_index(0, side, side)]]
+    corners = base_faces[patch_of]
+    fits = (grid >= 0).all(axis=1) & (np.sort(ends, axis=1) == np.sort(corners[:, 1:], axis=1)).all(axis=1)
+    found = np.bincount(patch_of[fits], minlength=len(base_faces))
+    if (found != 1).any():
+        bad = np.nonzero(found != 1)[0]
+        raise MeshDataError(f"{len(bad)} base faces (first: {base_faces[bad[0]].tolist()}) have {found[bad[0]]} "
+                            f"level-{level} patches in the SR mesh, not one")
+    table = np.empty((len(base_faces), grid.shape[1]), dtype=np.int64)
+    table[patch_of[fits]] = grid[fits]
+    rebuilt = np.sort(table[:, grid_faces(side)].reshape(-1, 3), axis=1)
+    if len(rebuilt) != len(faces) or not np.array_equal(np.unique(rebuilt, axis=0), np.unique(np.sort(faces, axis=1), axis=0)):
+        raise MeshDataError(f"the {len(base_faces)} recovered level-{level} patches do not give the {len(faces)} SR faces back")
+    return table
 
 
 def native_semiregular(sequence: MeshSequence, patch_vertices: np.ndarray, level: int) -> SemiRegularSequence:

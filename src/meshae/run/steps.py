@@ -230,14 +230,27 @@ def prepare_sr_step(cfg: DictConfig, remeshings: Mapping[str, str | Path] | None
 
 
 def _native_patch_tables(cfg: DictConfig, sequences) -> dict:
-    if cfg.dataset.loader not in ("syn",):
-        raise ConfigError(f"dataset.semiregular=native is known for the SYN loader only, not {cfg.dataset.loader!r}")
-    from meshae.datasets.syn import SYN_SUBDIVISIONS, triangle_grid
-    from meshae.remesh.collection import patch_table_of_grid
+    """``{sequence: (patch table, level)}`` of natively SR sequences: SYN's one grid, or the
+    authors' GALLOP SR meshes (``gallop_sr``), whose patches are recovered from their base mesh."""
+    if cfg.dataset.loader == "syn":
+        from meshae.datasets.syn import SYN_SUBDIVISIONS, triangle_grid
+        from meshae.remesh.collection import patch_table_of_grid
 
-    level = int(round(math.log2(SYN_SUBDIVISIONS)))
-    table = patch_table_of_grid(triangle_grid(SYN_SUBDIVISIONS)[0], level)
-    return {sequence.name: (table, level) for sequence in sequences}
+        level = int(round(math.log2(SYN_SUBDIVISIONS)))
+        table = patch_table_of_grid(triangle_grid(SYN_SUBDIVISIONS)[0], level)
+        return {sequence.name: (table, level) for sequence in sequences}
+    if cfg.dataset.loader == "gallop_sr":
+        from meshae.datasets.readers import read_mesh
+        from meshae.remesh.collection import patch_table_of_semiregular
+
+        tables = {}
+        for sequence in sequences:
+            level, base = int(sequence.info["refinement_level"]), sequence.info.get("base_mesh")
+            if not base:
+                raise ConfigError(f"{sequence.name}: its base mesh file is missing, so its patches cannot be recovered")
+            tables[sequence.name] = (patch_table_of_semiregular(sequence.faces, read_mesh(base).faces, level), level)
+        return tables
+    raise ConfigError(f"dataset.semiregular=native is known for the syn and gallop_sr loaders, not {cfg.dataset.loader!r}")
 
 
 def _remeshing_path(cfg: DictConfig, name: str) -> Path:

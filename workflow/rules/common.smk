@@ -34,7 +34,8 @@ def run_index():
         try:
             specs = run_plan(table)
         except ConfigError as error:  # config["overrides"] may fit some experiments only (a SYN parameter)
-            SKIPPED_TABLES[table] = str(error).splitlines()[0]
+            lines = str(error).splitlines()  # "invalid configuration (overrides ...):", then the reason
+            SKIPPED_TABLES[table] = lines[1] if len(lines) > 1 else lines[0]
             continue
         for spec in specs:
             index.setdefault((spec.dataset, spec.model, spec.run_key), spec)

@@ -14,7 +14,7 @@ from pathlib import Path
 import torch
 
 from meshae.models import build_model
-from meshae.run.config import compose_config, run_dir_of, run_plan
+from meshae.run.config import run_config, run_dir_of
 from meshae.run.config import to_plain
 from meshae.run.steps import load_members, model_kwargs, train_settings
 from meshae.studies.reconstruction import per_shape_errors
@@ -30,9 +30,7 @@ def main() -> None:
     parser.add_argument("--results", default="results")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    spec = next(s for s in run_plan(args.table, [f"paths.results={args.results}"])
-                if s.model == args.model and s.seed == args.seed)
-    cfg = compose_config([*spec.overrides, f"paths.results={args.results}"])
+    cfg = run_config(args.table, args.model, args.seed, args.results)
     checkpoint = Path(run_dir_of(cfg)) / "resume" / "joint.pt"
     payload = load_checkpoint(checkpoint)
     model = build_model(cfg.model.arch, None, cfg.model.latent_dim, **model_kwargs(cfg))

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from meshae.run.config import compose_config, run_dir_of, run_plan
+from meshae.run.config import run_config, run_dir_of
 from meshae.run.steps import load_members
 from meshae.studies.reconstruction import reconstruct_model_mesh
 from meshae.training.bundle import load_model_bundle
@@ -58,9 +58,7 @@ def main() -> None:
     parser.add_argument("--results", default="results")
     args = parser.parse_args()
     torch.set_num_threads(2)
-    spec = next(s for s in run_plan(args.table, [f"paths.results={args.results}"])
-                if s.model == args.model and s.seed == args.seed)
-    cfg = compose_config([*spec.overrides, f"paths.results={args.results}"])
+    cfg = run_config(args.table, args.model, args.seed, args.results)
     model = load_model_bundle(Path(run_dir_of(cfg)) / "model.pt").joint
     model.eval()
     members = load_members(cfg, model.input_kind)

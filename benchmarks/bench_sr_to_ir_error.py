@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from meshae.run.config import compose_config, run_dir_of, run_plan
+from meshae.run.config import run_config, run_dir_of
 from meshae.run.steps import load_members
 from meshae.studies.reconstruction import reconstruct_model_mesh
 from meshae.training.bundle import load_model_bundle
@@ -49,10 +49,9 @@ def main() -> None:
     parser.add_argument("--results", default="results")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    specs = {s.model: s for s in run_plan(args.table, [f"paths.results={args.results}"]) if s.seed == args.seed}
     print(f"{'model':16} {'member':10} {'SR MSE':>9} {'IR-weighted':>12} {'ratio':>6} {'n_IR x weighted':>16} {'RecErr':>8}")
     for name in args.models:
-        cfg = compose_config([*specs[name].overrides, f"paths.results={args.results}"])
+        cfg = run_config(args.table, name, args.seed, args.results)
         model = load_model_bundle(Path(run_dir_of(cfg)) / "model.pt").joint
         for member in load_members(cfg, model.input_kind):
             row = member_rows(model, member)

@@ -162,3 +162,13 @@ def test_table_8_10_plans_table_8_2s_own_runs():
     of_8_10 = run_plan("table_8_10")
     assert {s.model for s in of_8_10} == {"cosma_spatial", "cosma_spectral", "cclb_ae"} and len(of_8_10) == 9
     assert all(s.run_dir == of_8_2[(s.model, s.seed)] for s in of_8_10)
+
+
+def test_run_config_is_the_plans_run_and_refuses_a_model_outside_it():
+    from meshae.run.config import run_config
+
+    cfg = run_config("table_8_6_cosma_reduced", "cosma_spectral", 0, "/tmp/meshae-results")
+    assert cfg.model.train.epochs == 30 and list(cfg.dataset.test_only) == ["elephant"]
+    assert cfg.paths.results == "/tmp/meshae-results"
+    with pytest.raises(ConfigError, match="no run of model 'fc_ae'"):
+        run_config("table_8_6_cosma_reduced", "fc_ae")

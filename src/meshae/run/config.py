@@ -40,6 +40,7 @@ __all__ = [
     "run_dir_of",
     "eval_dir_of",
     "run_plan",
+    "run_config",
 ]
 
 CONF_DIR_ENV = "MESHAE_CONF_DIR"
@@ -357,3 +358,17 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
                 specs.append(own)
                 specs += [_cross_spec(own, cfg, test_cfg, needs_sr) for test_cfg in test_cfgs]
     return specs
+
+
+def run_config(experiment: str, model: str, seed: int = 0, results: str = "results") -> DictConfig:
+    """The composed config of one run of ``experiment``'s plan (benchmarks and diagnostics that
+    load a trained run: its directory is :func:`run_dir_of` of this config).
+
+    Raises:
+        ConfigError: the plan has no run of ``model`` with ``seed``.
+    """
+    overrides = [f"paths.results={results}"]
+    spec = next((s for s in run_plan(experiment, overrides) if s.model == model and s.seed == seed), None)
+    if spec is None:
+        raise ConfigError(f"{experiment} has no run of model {model!r} with seed {seed}")
+    return compose_config([*spec.overrides, *overrides])

@@ -192,3 +192,8 @@ def test_table_bar_figure_draws_ours_and_the_thesis_where_they_exist():
     assert heights == [0.0691, 0.204, 1.5, 3.7, 5.47, 243.0]  # 4 ours + 2 thesis, none for "–" / "not run"
     assert [t.get_text() for t in axis.get_xticklabels()] == ["horse", "camel"]
     assert axis.get_yscale() == "log"
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()
+    legend, canvas = figure.legends[0].get_window_extent(renderer), figure.bbox
+    assert canvas.x0 <= legend.x0 and legend.x1 <= canvas.x1 and canvas.y0 <= legend.y0  # not cropped
+    assert legend.y1 <= axis.get_window_extent(renderer).y0  # below the axes, covering no bar

@@ -290,7 +290,9 @@ def table_bar_figure(frame: pd.DataFrame, title: str = "", value_label: str = "R
 
     columns = [c for c in frame.columns if not str(c).endswith("(thesis)") and f"{c} (thesis)" in frame.columns]
     models = list(frame.index)
-    figure, axis = plt.subplots(figsize=(min(14.0, max(6.0, 1.2 + 0.45 * len(models) * len(columns))), 4.2))
+    legend_rows = -(-(len(models) + 1) // 3)
+    figure, axis = plt.subplots(figsize=(min(14.0, max(6.0, 1.2 + 0.45 * len(models) * len(columns))),
+                                         4.2 + 0.18 * legend_rows), layout="constrained")
     width = 0.8 / max(1, len(models))
     colors = plt.get_cmap("tab10")
     for m, model in enumerate(models):
@@ -312,10 +314,10 @@ def table_bar_figure(frame: pd.DataFrame, title: str = "", value_label: str = "R
     handles = [Patch(color=colors(m % 10)) for m in range(len(models))]
     handles.append(Patch(facecolor="white", edgecolor="black", hatch="///"))
     labels = [str(model) for model in models] + ["thesis (hatched); ours filled, ± std over seeds"]
-    axis.legend(handles, labels, fontsize=7, ncol=3)
+    # below the axes, not inside: with many models an inner legend covered the bars (fig_8_11_reduced)
+    figure.legend(handles, labels, fontsize=7, ncol=3, loc="outside lower center")
     if title:
         axis.set_title(title, fontsize=9)
-    figure.tight_layout()
     return figure
 
 

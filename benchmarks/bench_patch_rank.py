@@ -18,6 +18,7 @@ import numpy as np
 import torch
 
 from meshae.models import build_model
+from meshae.models.baselines.pca import PrincipalBasis
 from meshae.run.config import run_config, to_plain
 from meshae.run.steps import load_members, train_settings
 from meshae.studies.reconstruction import fit_models, reconstruct_model_mesh
@@ -41,17 +42,16 @@ def patch_pca_errors(members, settings, hr_p: int, level: int) -> dict[tuple[str
 
 
 def whole_shape_pca_error(member, rank: int) -> dict[str, float]:
-    """``{split: SR MSE}`` of a PCA of the member's whole SR frames (one per connectivity)."""
-    train = member.inputs("semiregular", "train")
-    train = train.reshape(len(train), -1)
-    mean = train.mean(0)
-    # torch's SVD keeps to torch's thread count; numpy's OpenBLAS one stalled beside a training job
-    basis = torch.linalg.svd(torch.from_numpy(train - mean).double(), full_matrices=False)[2][:rank].numpy()
+    """``{split: SR MSE}`` of a PCA of the member's whole SR frames (one per connectivity), the
+    project's :class:`PrincipalBasis` (torch's SVD keeps to torch's thread count; numpy's
+    OpenBLAS one stalled beside a training job)."""
+    frames = {split: member.inputs("semiregular", split) for split in ("train", "test")}
+    basis = PrincipalBasis(frames["train"][0].size, rank)
+    basis.fit(torch.from_numpy(frames["train"].reshape(len(frames["train"]), -1)), "whole-shape PCA rank")
     errors = {}
-    for split in ("train", "test"):
-        frames = member.inputs("semiregular", split)
-        flat = frames.reshape(len(frames), -1) - mean
-        errors[split] = sr_mse(frames, (flat @ basis.T @ basis + mean).reshape(frames.shape))
+    for split, split_frames in frames.items():
+        flat = torch.from_numpy(split_frames.reshape(len(split_frames), -1))
+        errors[split] = sr_mse(split_frames, basis.expand(basis.project(flat)).numpy().reshape(split_frames.shape))
     return errors
 
 
@@ -68,14 +68,15 @@ def main() -> None:
     settings = train_settings(to_plain(cfg))
     print(f"{args.table}: SR-level MSE per vertex (x1e-4); members {', '.join(m.name for m in members)}")
     print(f"{'model':28} {'split':6} " + " ".join(f"{m.name[:14]:>14}" for m in members))
-    for hr_p in args.dims:
-        errors = patch_pca_errors(members, settings, hr_p, int(cfg.model.get("level", 4)))
+    for dim in args.dims:
+        errors = patch_pca_errors(members, settings, dim, int(cfg.model.get("level", 4)))
         for split in ("train", "test"):
             cells = [errors.get((split, m.name)) for m in members]
-            print(f"{'patch PCA hr_p=' + str(hr_p):28} {split:6} "
+            print(f"{'patch PCA hr_p=' + str(dim):28} {split:6} "
                   + " ".join(f"{c * 1e4:14.3f}" if c is not None else f"{'-':>14}" for c in cells))
     n_patches = {m.name: int(m.semiregular.hierarchy.base_faces.shape[0]) for m in members}
-    for label, rank_of in (("whole-shape PCA, hr=hr_p*#p", lambda m: 10 * n_patches[m.name]),
+    hr_p = int(cfg.model.latent_dim)
+    for label, rank_of in ((f"whole-shape PCA, hr={hr_p}*#p", lambda m: hr_p * n_patches[m.name]),
                            (f"whole-shape PCA, hr={cfg.dataset.latent_dim}", lambda m: int(cfg.dataset.latent_dim))):
         rows = {m.name: whole_shape_pca_error(m, rank_of(m)) for m in members if not m.test_only}
         for split in ("train", "test"):

@@ -172,3 +172,48 @@ def test_run_config_is_the_plans_run_and_refuses_a_model_outside_it():
     assert cfg.paths.results == "/tmp/meshae-results"
     with pytest.raises(ConfigError, match="no run of model 'fc_ae'"):
         run_config("table_8_6_cosma_reduced", "fc_ae")
+
+
+def test_compose_config_memo_returns_an_independent_copy_each_call():
+    first = compose_config(["experiment=syn", "model=pca"])
+    first.train.seed = 99
+    assert compose_config(["experiment=syn", "model=pca"]).train.seed == 0
+
+
+def test_run_plan_is_cached_on_disk_and_moves_with_the_results_folder(monkeypatch):
+    """The cached plan equals a fresh composition, also for another results folder (which must
+    enter nothing but the path fields), and a second call composes nothing."""
+    import meshae.run.config as config
+
+    first = run_plan("table_8_6_cosma_reduced", ["paths.results=/tmp/plan-a"])
+    fresh_b = config._compose_run_plan("table_8_6_cosma_reduced", ["paths.results=/tmp/plan-b"])
+
+    def no_composition(*args, **kwargs):
+        raise AssertionError("composed although the plan is cached")
+
+    monkeypatch.setattr(config, "_compose_run_plan", no_composition)
+    assert run_plan("table_8_6_cosma_reduced", ["paths.results=/tmp/plan-a"]) == first
+    cached_b = run_plan("table_8_6_cosma_reduced", ["paths.results=/tmp/plan-b"])
+    assert cached_b == fresh_b and cached_b != first
+    assert all(spec.run_dir.startswith("/tmp/plan-b/train/") for spec in cached_b)
+    members = config.table_members("table_8_6_cosma_reduced", ["paths.results=/tmp/plan-b"])
+    assert members == (frozenset({"gallop"}), frozenset({"patch_pca", "cosma_spectral", "cosma_spatial"}))
+
+
+def test_run_plan_cache_follows_the_conf_files_and_keeps_errors(tmp_path, monkeypatch):
+    import shutil
+
+    from meshae.run.config import CONF_DIR_ENV, config_dir
+
+    conf = tmp_path / "conf"
+    shutil.copytree(config_dir(), conf)
+    monkeypatch.setenv(CONF_DIR_ENV, str(conf))
+    experiment = conf / "experiment/cached.yaml"
+    experiment.write_text("# @package _global_\ntable:\n  name: cached\n  datasets: [syn]\n  models: [fc_ae]\n  seeds: [0]\n")
+    assert [s.seed for s in run_plan("cached")] == [0]
+    experiment.write_text(experiment.read_text().replace("seeds: [0]", "seeds: [0, 1]"))
+    assert [s.seed for s in run_plan("cached")] == [0, 1]  # an edited experiment file is re-planned
+    experiment.write_text(experiment.read_text().replace("name: cached", "name: other"))
+    for _ in range(2):  # composed, then read back from the cache: the same error
+        with pytest.raises(ConfigError, match="sets table.name='other'; it must be 'cached'"):
+            run_plan("cached")

@@ -21,30 +21,55 @@ def run_plan(table):
 SKIPPED_TABLES = {}  # table -> why config["overrides"] do not compose with it (run_index)
 
 
-@functools.lru_cache(maxsize=None)
-def run_index():
-    """{(dataset, model, run key): RunSpec} over every experiment: a training run is named by its
-    config hash, not by a table, so tables with the same run share it (the first table names it)."""
+def _plan_or_skip(table):
+    """run_plan(table), or None (noted in SKIPPED_TABLES) where config["overrides"] do not compose with it."""
     from meshae.run.config import ConfigError
 
+    try:
+        return run_plan(table)
+    except ConfigError as error:  # config["overrides"] may fit some experiments only (a SYN parameter)
+        lines = str(error).splitlines()  # "invalid configuration (overrides ...):", then the reason
+        SKIPPED_TABLES[table] = lines[1] if len(lines) > 1 else lines[0]
+        return None
+
+
+@functools.lru_cache(maxsize=None)
+def _members(table):
+    """(datasets, models) the table lists, or None where config["overrides"] do not compose with it."""
+    from meshae.run.config import ConfigError, table_members
+
+    try:
+        return table_members(table, [*config["overrides"], f"paths.results={RESULTS}"])
+    except ConfigError:
+        _plan_or_skip(table)  # notes why in SKIPPED_TABLES
+        return None
+
+
+def _lists(table, dataset, model):
+    """Whether the table of ``table`` lists ``dataset`` and ``model``."""
+    members = _members(table)
+    return members is not None and dataset in members[0] and model in members[1]
+
+
+@functools.lru_cache(maxsize=None)
+def run_index(dataset, model):
+    """{run key: RunSpec} of (dataset, model) over every experiment: a training run is named by its
+    config hash, not by a table, so tables with the same run share it (the first table names it).
+    Only the experiments whose table lists the dataset and the model are planned."""
     index = {}
     # external tables too (Table 9.5's study trains through the train rule), but after the
     # reconstruction tables: a run both plan is named (MLflow experiment) by the reconstruction table
     for table in sorted(EXPERIMENTS, key=lambda name: name in config["external_tables"]):
-        try:
-            specs = run_plan(table)
-        except ConfigError as error:  # config["overrides"] may fit some experiments only (a SYN parameter)
-            lines = str(error).splitlines()  # "invalid configuration (overrides ...):", then the reason
-            SKIPPED_TABLES[table] = lines[1] if len(lines) > 1 else lines[0]
-            continue
-        for spec in specs:
-            index.setdefault((spec.dataset, spec.model, spec.run_key), spec)
+        if _lists(table, dataset, model):
+            for spec in _plan_or_skip(table) or ():
+                if (spec.dataset, spec.model) == (dataset, model):
+                    index.setdefault(spec.run_key, spec)
     return index
 
 
 def train_spec(wildcards):
     """The RunSpec of a train job's wildcards (dataset, model, run = seed<k>-<hash>)."""
-    spec = run_index().get((wildcards.dataset, wildcards.model, wildcards.run))
+    spec = run_index(wildcards.dataset, wildcards.model).get(wildcards.run)
     if spec is None:
         skipped = "".join(f"\n  {table}: {why}" for table, why in sorted(SKIPPED_TABLES.items()))
         raise ValueError(f"train/{wildcards.dataset}/{wildcards.model}/{wildcards.run} is no run of any experiment"
@@ -115,22 +140,17 @@ def _data_inputs(spec):
 def train_inputs(wildcards):
     """A train job's data: the prepared collection, the SR collection for SR models, and the
     collection context (rules/cclb.smk) for a CCLB-AE."""
-    spec = train_spec(wildcards)
-    return {**_data_inputs(spec), **cclb_context_inputs(tuple(spec.overrides))}
-
-
-@functools.lru_cache(maxsize=None)
-def cclb_context_inputs(overrides):
     from meshae.run.cclb_jobs import context_outputs
 
-    return context_outputs([*overrides, *config["overrides"]], RESULTS)
+    spec = train_spec(wildcards)
+    return {**_data_inputs(spec), **context_outputs(spec, RESULTS)}
 
 
 def cclb_overrides(wildcards):
     """The overrides of a planned run whose CCLB context a cclb_* job builds."""
     from meshae.run.cclb_jobs import find_context_overrides
 
-    specs = list(run_index().values())
+    specs = list(run_index(wildcards.dataset, wildcards.model).values())
     return [*find_context_overrides(wildcards.dataset, wildcards.model, wildcards.context, specs)]
 
 

@@ -51,7 +51,12 @@ def context_hash(cfg: DictConfig) -> str:
 
 
 def context_dir(cfg: DictConfig) -> Path:
-    return Path(cfg.paths.results) / "cclb" / cfg.dataset.name / cfg.model.name / context_hash(cfg)
+    return context_dir_of(cfg.paths.results, cfg.dataset.name, cfg.model.name, context_hash(cfg))
+
+
+def context_dir_of(results: str, dataset: str, model: str, context: str) -> Path:
+    """``<results>/cclb/<dataset>/<model>/<context>``: the three stages' outputs."""
+    return Path(results) / "cclb" / dataset / model / context
 
 
 def _write(path: Path, payload: dict[str, Any]) -> Path:
@@ -150,22 +155,17 @@ def run_cclb_job(smk: Any, stage: str) -> None:
         {"operators": operators_step, "maps": maps_step, "basis": basis_step}[stage](cfg)
 
 
-def context_outputs(overrides: list[str], results: str) -> dict[str, str]:
-    """``{"cclb_basis": <path>}`` for a run of a CCLB-AE (the train rule's extra input), else ``{}``."""
-    from meshae.run.config import compose_config
-
-    cfg = compose_config([*overrides, f"paths.results={results}"])
-    if cfg.model.arch != "cclb_ae":
+def context_outputs(spec, results: str) -> dict[str, str]:
+    """``{"cclb_basis": <path>}`` for a planned run (a RunSpec) of a CCLB-AE (the train rule's extra
+    input), else ``{}``."""
+    if spec.cclb_context is None:
         return {}
-    return {"cclb_basis": str(context_dir(cfg) / "basis.json")}
+    return {"cclb_basis": str(context_dir_of(results, spec.dataset, spec.model, spec.cclb_context) / "basis.json")}
 
 
 def find_context_overrides(dataset: str, model: str, context: str, specs) -> list[str]:
     """The overrides of a planned run (``specs``: RunSpecs) whose context is ``context``."""
-    from meshae.run.config import compose_config
-
     for spec in specs:
-        if (spec.dataset, spec.model) == (dataset, model):
-            if context_hash(compose_config(spec.overrides)) == context:
-                return spec.overrides
+        if (spec.dataset, spec.model, spec.cclb_context) == (dataset, model, context):
+            return spec.overrides
     raise ValueError(f"no planned run of {dataset}/{model} has the CCLB context {context}")

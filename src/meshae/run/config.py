@@ -12,7 +12,9 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import functools
 import hashlib
 import json
 import os
@@ -40,6 +42,7 @@ __all__ = [
     "run_dir_of",
     "eval_dir_of",
     "run_plan",
+    "table_members",
     "run_config",
 ]
 
@@ -86,12 +89,43 @@ def _unknown_keys(node: Any, path: str = "") -> list[str]:
     return found
 
 
+_CONF_DIGESTS: dict[tuple, str] = {}  # (folder, (file, mtime, size) ...) -> content digest
+
+
+def conf_fingerprint(conf: Path | None = None) -> str:
+    """Digest of every file under ``conf/`` (names and contents): what a composition reads.
+    The contents are read again only when a file's name, size or mtime changed (1 ms, not 8)."""
+    conf = config_dir() if conf is None else conf
+    files = sorted(Path(root, name) for root, _, names in os.walk(conf) for name in names)
+    signature = (str(conf), *((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files))
+    if signature not in _CONF_DIGESTS:
+        digest = hashlib.sha256(str(conf).encode())
+        for path in files:
+            digest.update(str(path.relative_to(conf)).encode() + b"\0" + path.read_bytes() + b"\0")
+        _CONF_DIGESTS[signature] = digest.hexdigest()
+    return _CONF_DIGESTS[signature]
+
+
+_COMPOSED: dict[tuple, DictConfig] = {}  # (conf fingerprint, config name, overrides) -> config
+
+
 def compose_config(overrides: Sequence[str] = (), config_name: str = "config") -> DictConfig:
     """Compose ``conf/<config_name>.yaml`` with Hydra overrides and resolve it fully.
+
+    A composition (~0.3 s, Hydra's defaults tree and merges) is memoized per process, keyed by
+    the content of ``conf/`` and the overrides; each call returns its own copy, so callers may
+    change it. A run plan of every experiment composes the same dataset configs many times.
 
     Raises:
         ConfigError: a group option, key or type is wrong (message with the config path).
     """
+    key = (conf_fingerprint(), config_name, tuple(overrides))
+    if key not in _COMPOSED:
+        _COMPOSED[key] = _compose(overrides, config_name)
+    return copy.deepcopy(_COMPOSED[key])
+
+
+def _compose(overrides: Sequence[str], config_name: str) -> DictConfig:
     from hydra import compose, initialize_config_dir
     from hydra.core.global_hydra import GlobalHydra
 
@@ -258,6 +292,7 @@ class RunSpec:
     eval_dir: str
     real_data: bool
     test_dataset: str | None = None  # evaluated on another dataset (train here, test there)
+    cclb_context: str | None = None  # a CCLB-AE's collection context (meshae.run.cclb_jobs.context_hash)
 
     @property
     def run_key(self) -> str:
@@ -314,6 +349,49 @@ def _cross_spec(own: RunSpec, cfg: DictConfig, test_cfg: DictConfig, needs_sr: b
         cfg.evaluate.dataset = None
 
 
+@functools.lru_cache(maxsize=None)
+def _code_fingerprint() -> str:
+    """Digest of the package's Python source and of Hydra's and OmegaConf's versions: what, besides
+    ``conf/``, decides a run plan (the hashes, the models' input kinds)."""
+    from importlib.metadata import version
+
+    package = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256(f"hydra-core {version('hydra-core')} omegaconf {version('omegaconf')}".encode())
+    for path in sorted(package.rglob("*.py")):
+        digest.update(str(path.relative_to(package)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
+
+
+_RESULTS_OVERRIDE = "paths.results="
+_RESULTS_PLACEHOLDER = "<results>"
+_PATH_FIELDS = ("prepared", "prepared_sr", "run_dir", "eval_dir")
+
+
+def _plan_cache_file(experiment: str, overrides: Sequence[str]) -> Path:
+    """The cache file of a plan; a ``paths.results`` override stays out of the key (it enters
+    only the path fields, which are stored relative to it: tests/spine/test_config.py checks)."""
+    from meshae.paths import cache_dir
+
+    kept = [o if not o.startswith(_RESULTS_OVERRIDE) else _RESULTS_OVERRIDE + _RESULTS_PLACEHOLDER for o in overrides]
+    key = json.dumps([experiment, kept, conf_fingerprint(), _code_fingerprint()])
+    return cache_dir() / "run_plans" / f"{experiment}-{hashlib.sha256(key.encode()).hexdigest()[:20]}.json"
+
+
+def _results_override(overrides: Sequence[str]) -> str | None:
+    values = [o[len(_RESULTS_OVERRIDE):] for o in overrides if o.startswith(_RESULTS_OVERRIDE)]
+    return values[-1].rstrip("/") if values else None
+
+
+def _move_paths(spec: dict, old: str, new: str) -> dict:
+    """``spec`` with the path fields under ``old/`` moved under ``new/``."""
+    moved = dict(spec)
+    for name in _PATH_FIELDS:
+        value = moved[name]
+        if value is not None and value.startswith(old + "/"):
+            moved[name] = new + value[len(old):]
+    return moved
+
+
 def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
     """Every run the table of ``experiment`` needs (datasets x models x seeds).
 
@@ -321,7 +399,65 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
 
     ``overrides`` are applied to every run (and so enter the hashes). The experiment's
     ``table.name`` must equal its file name: the paths and the Snakemake targets rely on it.
+
+    The plan (or the ConfigError it raises) is cached on disk under ``<cache>/run_plans``, keyed by
+    the experiment, the overrides and the content of ``conf/`` and of the package source, because
+    composing one costs ~0.3 s per (dataset, model) and the Snakefile plans every experiment on
+    each invocation.
     """
+    from meshae.utils.atomic import atomic_write_text
+
+    cache, results = _plan_cache_file(experiment, overrides), _results_override(overrides)
+    if cache.exists():
+        stored = json.loads(cache.read_text())
+        if "error" in stored:
+            raise ConfigError(stored["error"].replace(_RESULTS_OVERRIDE + _RESULTS_PLACEHOLDER, f"{_RESULTS_OVERRIDE}{results}"))
+        specs = stored["runs"]
+        if results is not None:
+            specs = [_move_paths(spec, _RESULTS_PLACEHOLDER, results) for spec in specs]
+        return [RunSpec(**spec) for spec in specs]
+    try:
+        specs = _compose_run_plan(experiment, overrides)
+    except ConfigError as error:
+        message = str(error).replace(f"{_RESULTS_OVERRIDE}{results}", _RESULTS_OVERRIDE + _RESULTS_PLACEHOLDER)
+        atomic_write_text(cache, json.dumps({"error": message}))
+        raise
+    stored = [dataclasses.asdict(spec) for spec in specs]
+    if results is not None:
+        stored = [_move_paths(spec, results, _RESULTS_PLACEHOLDER) for spec in stored]
+    atomic_write_text(cache, json.dumps({"runs": stored}, indent=1))
+    return specs
+
+
+def table_members(experiment: str, overrides: Sequence[str] = ()) -> tuple[frozenset[str], frozenset[str]]:
+    """The datasets and models the table of ``experiment`` lists, without composing its runs
+    when its plan is not cached (one composition instead of one per dataset and model): the
+    Snakefile plans only the experiments that can hold a train job's run.
+
+    Raises:
+        ConfigError: as :func:`run_plan`.
+    """
+    from meshae.utils.atomic import atomic_write_text
+
+    plan_file = _plan_cache_file(experiment, overrides)
+    members_file = plan_file.with_suffix(".members.json")
+    if plan_file.exists():
+        specs = run_plan(experiment, overrides)
+        return frozenset(s.dataset for s in specs), frozenset(s.model for s in specs)
+    if not members_file.exists():
+        table = compose_config([f"experiment={experiment}", *overrides]).table
+        atomic_write_text(members_file, json.dumps({"datasets": list(table.datasets), "models": list(table.models)}))
+    members = json.loads(members_file.read_text())
+    return frozenset(members["datasets"]), frozenset(members["models"])
+
+
+def _cclb_context(cfg: DictConfig) -> str | None:
+    from meshae.run.cclb_jobs import context_hash
+
+    return context_hash(cfg) if cfg.model.arch == "cclb_ae" else None
+
+
+def _compose_run_plan(experiment: str, overrides: Sequence[str]) -> list[RunSpec]:
     base = compose_config([f"experiment={experiment}", *overrides])
     if base.table.name != experiment:
         raise ConfigError(f"experiment/{experiment}.yaml sets table.name={base.table.name!r}; it must be {experiment!r}")
@@ -345,6 +481,7 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
                 raise ConfigError(f"model {model!r} takes semi-regular meshes, but dataset {dataset!r} has no SR "
                                   "collection (dataset.semiregular is null)")
             seeds = list(base.table.seeds)[:1] if cfg.model.seed_independent else list(base.table.seeds)
+            context = _cclb_context(cfg)
             test_cfgs = [compose_config([f"dataset={test}", *overrides]) for test in base.table.test_on.get(dataset, [])]
             for seed in seeds:
                 cfg.train.seed = int(seed)
@@ -353,7 +490,7 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
                     evaluate_hash=config_hash(cfg, "evaluate"), prepare_hash=config_hash(cfg, "prepare"),
                     prepared=cfg.paths.prepared, prepared_sr=cfg.paths.prepared_sr if needs_sr else None,
                     run_dir=run_dir_of(cfg), eval_dir=eval_dir_of(cfg),
-                    real_data=bool(cfg.dataset.real_data),
+                    real_data=bool(cfg.dataset.real_data), cclb_context=context,
                 )
                 specs.append(own)
                 specs += [_cross_spec(own, cfg, test_cfg, needs_sr) for test_cfg in test_cfgs]

@@ -320,8 +320,12 @@ class Config:
 
 
 def register_schemas() -> None:
-    """Put the schemas into Hydra's ConfigStore (idempotent)."""
+    """Put the schemas into Hydra's ConfigStore (idempotent; a no-op once they are there, since
+    storing the 16 structured schemas costs ~80 ms, a third of one composition)."""
     store = ConfigStore.instance()
+    models = store.repo.get("model", {})
+    if "meshae_schema.yaml" in store.repo and all(f"{name}.yaml" in models for name in MODEL_SCHEMAS):
+        return
     store.store(name="meshae_schema", node=Config)
     store.store(group="dataset", name="dataset_schema", node=DatasetConfig)
     store.store(group="train", name="train_schema", node=TrainConfig)

@@ -197,3 +197,20 @@ def test_table_bar_figure_draws_ours_and_the_thesis_where_they_exist():
     legend, canvas = figure.legends[0].get_window_extent(renderer), figure.bbox
     assert canvas.x0 <= legend.x0 and legend.x1 <= canvas.x1 and canvas.y0 <= legend.y0  # not cropped
     assert legend.y1 <= axis.get_window_extent(renderer).y0  # below the axes, covering no bar
+
+
+def test_table_bar_figure_tick_labels_of_long_column_names_do_not_collide():
+    import pandas as pd
+
+    from meshae.viz.figures import table_bar_figure
+
+    columns = ["horse_from_beams", "camel_from_beams", "elephant_from_beams", "beams"]
+    frame = pd.DataFrame({key: value for c in columns for key, value in ((c, ["2.6", "2.9"]), (f"{c} (thesis)", ["–", "1.6"]))},
+                         index=pd.Index(["patch PCA", "Spectral CoSMA"], name="model"))
+    figure = table_bar_figure(frame)
+    figure.canvas.draw()
+    renderer = figure.canvas.get_renderer()
+    labels = figure.axes[0].get_xticklabels()
+    assert [t.get_text().replace("\n", "") for t in labels] == columns  # wrapped, not renamed
+    boxes = [t.get_window_extent(renderer) for t in labels]
+    assert all(left.x1 < right.x0 for left, right in zip(boxes, boxes[1:])), [(b.x0, b.x1) for b in boxes]

@@ -18,6 +18,8 @@ state, no display); :func:`save_figure` writes one atomically.
 
 from __future__ import annotations
 
+import re
+
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Mapping, Sequence
@@ -277,6 +279,23 @@ def _cell_value(cell) -> tuple[float, float]:
         return mean, np.nan
 
 
+def _label_width(figure: Figure, n_groups: int) -> int:
+    """Characters of a tick label that fit under one bar group (~0.09 inch per character at 10 pt)."""
+    return max(6, int(figure.get_figwidth() * 0.85 / max(1, n_groups) / 0.09))
+
+
+def _wrap_label(name: str, width: int) -> str:
+    """``name`` on lines of at most ``width`` characters, broken after its underscores (column
+    names such as ``elephant_from_beams`` have no spaces), so that neighbouring labels do not collide."""
+    lines: list[str] = []
+    for part in re.findall(r"[^_]+_*|_+", name):
+        if lines and len(lines[-1]) + len(part) <= width:
+            lines[-1] += part
+        else:
+            lines.append(part)
+    return "\n".join(lines)
+
+
 def table_bar_figure(frame: pd.DataFrame, title: str = "", value_label: str = "RecErr (eq. 8.1)") -> Figure:
     """A reconstruction table as grouped bars: one group per column (dataset / animal), one bar
     per model — ours filled with the std over seeds as error bar, the thesis's number beside it
@@ -305,7 +324,7 @@ def table_bar_figure(frame: pd.DataFrame, title: str = "", value_label: str = "R
                          yerr=None if not np.isfinite(spread) else spread, capsize=2)
             if np.isfinite(thesis) and thesis > 0:
                 axis.bar(x + width / 4, thesis, width / 2, color="white", edgecolor=colors(m % 10), hatch="///")
-    axis.set_xticks(range(len(columns)), [str(c) for c in columns])
+    axis.set_xticks(range(len(columns)), [_wrap_label(str(c), _label_width(figure, len(columns))) for c in columns])
     axis.set_yscale("log")
     axis.set_ylabel(value_label)
     axis.grid(axis="y", alpha=0.3, which="both")

@@ -144,3 +144,21 @@ def test_two_concurrent_trainings_both_land_in_one_fresh_sqlite_store(tmp_path):
         assert run.info.status == "FINISHED"
         assert len(client.get_metric_history(run.info.run_id, "train_loss/syn")) == 3
         assert run.data.params["train.seed"] in ("0", "1")
+
+
+def test_a_snakemake_job_runs_its_stage_with_blas_limited_to_its_threads(tmp_path, monkeypatch):
+    from types import SimpleNamespace
+
+    from threadpoolctl import threadpool_info
+
+    from meshae.run import snakemake_job, steps
+
+    seen = []
+    monkeypatch.setattr(steps, "prepare_step", lambda cfg: seen.append(
+        [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]))
+    before = [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"]
+    job = SimpleNamespace(log=[str(tmp_path / "prepare.log")], wildcards={"dataset": "syn_tiny"}, threads=1,
+                          config={"results": str(tmp_path)}, params={}, input=[], output=[])
+    snakemake_job.run_job(job, "prepare")
+    assert seen and seen[0] and set(seen[0]) == {1}
+    assert [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"] == before

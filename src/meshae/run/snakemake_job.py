@@ -66,6 +66,18 @@ def job_logging(path: str | None) -> Iterator[None]:
         yield
 
 
+@contextlib.contextmanager
+def job_threads(threads: int) -> Iterator[None]:
+    """NumPy's / SciPy's BLAS limited to the job's declared ``threads`` while it runs: Snakemake
+    schedules jobs by them, and OpenBLAS otherwise starts one thread per core in every job (two
+    jobs of one thread each on two cores spin four BLAS threads). torch's threads are set by the
+    stage from ``train.threads``, which the job's overrides give the same value."""
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=max(1, int(threads)), user_api="blas"):
+        yield
+
+
 def run_job(smk: Any, stage: str) -> None:
     """Run ``stage`` for the Snakemake job object ``smk`` (the ``snakemake`` of a script)."""
     from meshae.run.config import compose_config
@@ -78,19 +90,20 @@ def run_job(smk: Any, stage: str) -> None:
         cfg = compose_config(overrides)
         if stage == "train":
             _check_run_key(cfg, smk.wildcards)
-        try:
-            if stage == "table":
-                steps.table_step(cfg, summaries=list(smk.input))
-            elif stage == "convergence_table":  # inputs named by model: each seed's run.json
-                steps.convergence_table_step(cfg, runs={model: list(paths) for model, paths in smk.input.items()})
-            elif stage == "prepare_sr":
-                # the rule names its inputs: "prepared" and one remeshing per sequence name
-                steps.prepare_sr_step(cfg, remeshings={k: v for k, v in smk.input.items() if k != "prepared"})
-            else:
-                getattr(steps, f"{stage}_step")(cfg)
-        except Exception:
-            logging.getLogger("meshae").exception("%s failed", stage)
-            raise
+        with job_threads(smk.threads):
+            try:
+                if stage == "table":
+                    steps.table_step(cfg, summaries=list(smk.input))
+                elif stage == "convergence_table":  # inputs named by model: each seed's run.json
+                    steps.convergence_table_step(cfg, runs={model: list(paths) for model, paths in smk.input.items()})
+                elif stage == "prepare_sr":
+                    # the rule names its inputs: "prepared" and one remeshing per sequence name
+                    steps.prepare_sr_step(cfg, remeshings={k: v for k, v in smk.input.items() if k != "prepared"})
+                else:
+                    getattr(steps, f"{stage}_step")(cfg)
+            except Exception:
+                logging.getLogger("meshae").exception("%s failed", stage)
+                raise
     for output in smk.output:
         if not Path(output).exists():
             sys.exit(f"{stage}: expected output {output} was not written (config paths and rule outputs disagree)")

@@ -217,3 +217,13 @@ def test_run_plan_cache_follows_the_conf_files_and_keeps_errors(tmp_path, monkey
     for _ in range(2):  # composed, then read back from the cache: the same error
         with pytest.raises(ConfigError, match="sets table.name='other'; it must be 'cached'"):
             run_plan("cached")
+
+
+def test_an_unreadable_cached_plan_is_composed_anew():
+    import meshae.run.config as config
+
+    plan = run_plan("smoke", ["paths.results=/tmp/plan-c"])
+    cache = config._plan_cache_file("smoke", ["paths.results=/tmp/plan-c"])
+    for damaged in ("{\"runs\": [", "{\"runs\": [{\"table\": \"smoke\"}]}"):
+        cache.write_text(damaged)
+        assert run_plan("smoke", ["paths.results=/tmp/plan-c"]) == plan

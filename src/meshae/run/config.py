@@ -392,6 +392,18 @@ def _move_paths(spec: dict, old: str, new: str) -> dict:
     return moved
 
 
+def _read_cached_plan(cache: Path) -> dict | None:
+    """The stored plan, or None when there is none or it is unreadable (then it is composed anew)."""
+    try:
+        stored = json.loads(cache.read_text())
+    except (OSError, ValueError):
+        return None
+    fields = {field.name for field in dataclasses.fields(RunSpec)}
+    if "error" in stored or all(isinstance(spec, dict) and set(spec) == fields for spec in stored.get("runs", [None])):
+        return stored
+    return None
+
+
 def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
     """Every run the table of ``experiment`` needs (datasets x models x seeds).
 
@@ -408,8 +420,8 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
     from meshae.utils.atomic import atomic_write_text
 
     cache, results = _plan_cache_file(experiment, overrides), _results_override(overrides)
-    if cache.exists():
-        stored = json.loads(cache.read_text())
+    stored = _read_cached_plan(cache)
+    if stored is not None:
         if "error" in stored:
             raise ConfigError(stored["error"].replace(_RESULTS_OVERRIDE + _RESULTS_PLACEHOLDER, f"{_RESULTS_OVERRIDE}{results}"))
         specs = stored["runs"]

@@ -200,7 +200,7 @@ def test_run_plan_is_cached_on_disk_and_moves_with_the_results_folder(monkeypatc
     assert members == (frozenset({"gallop"}), frozenset({"patch_pca", "cosma_spectral", "cosma_spatial"}))
 
 
-def test_run_plan_cache_follows_the_conf_files_and_keeps_errors(tmp_path, monkeypatch):
+def test_run_plan_cache_follows_the_conf_files_and_never_hides_an_error(tmp_path, monkeypatch):
     import shutil
 
     from meshae.run.config import CONF_DIR_ENV, config_dir
@@ -214,7 +214,7 @@ def test_run_plan_cache_follows_the_conf_files_and_keeps_errors(tmp_path, monkey
     experiment.write_text(experiment.read_text().replace("seeds: [0]", "seeds: [0, 1]"))
     assert [s.seed for s in run_plan("cached")] == [0, 1]  # an edited experiment file is re-planned
     experiment.write_text(experiment.read_text().replace("name: cached", "name: other"))
-    for _ in range(2):  # composed, then read back from the cache: the same error
+    for _ in range(2):  # a plan that does not compose is not cached: every call fails the same way
         with pytest.raises(ConfigError, match="sets table.name='other'; it must be 'cached'"):
             run_plan("cached")
 

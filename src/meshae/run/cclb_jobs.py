@@ -141,12 +141,11 @@ def run_cclb_job(smk: Any, stage: str) -> None:
     import sys
 
     from meshae.run.config import compose_config
-    from meshae.run.snakemake_job import job_logging
+    from meshae.run.snakemake_job import job_scope
 
     if stage not in STAGES:
         raise ValueError(f"stage must be one of {STAGES}, got {stage!r}")
-    log_path = smk.log[0] if len(smk.log) else None
-    with job_logging(log_path):
+    with job_scope(smk):
         overrides = [*smk.params.overrides, f"paths.results={smk.config['results'].rstrip('/')}",
                      *smk.config.get("overrides", [])]
         cfg = compose_config(overrides)

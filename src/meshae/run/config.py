@@ -99,11 +99,16 @@ def conf_fingerprint(conf: Path | None = None) -> str:
     files = sorted(Path(root, name) for root, _, names in os.walk(conf) for name in names)
     signature = (str(conf), *((str(f), f.stat().st_mtime_ns, f.stat().st_size) for f in files))
     if signature not in _CONF_DIGESTS:
-        digest = hashlib.sha256(str(conf).encode())
-        for path in files:
-            digest.update(str(path.relative_to(conf)).encode() + b"\0" + path.read_bytes() + b"\0")
-        _CONF_DIGESTS[signature] = digest.hexdigest()
+        _CONF_DIGESTS[signature] = _files_digest(conf, files, salt=str(conf))
     return _CONF_DIGESTS[signature]
+
+
+def _files_digest(folder: Path, files: Iterable[Path], salt: str) -> str:
+    """SHA-256 over ``salt`` and each file's path (relative to ``folder``) and bytes."""
+    digest = hashlib.sha256(salt.encode())
+    for path in files:
+        digest.update(str(path.relative_to(folder)).encode() + b"\0" + path.read_bytes() + b"\0")
+    return digest.hexdigest()
 
 
 _COMPOSED: dict[tuple, DictConfig] = {}  # (conf fingerprint, config name, overrides) -> config
@@ -356,10 +361,8 @@ def _code_fingerprint() -> str:
     from importlib.metadata import version
 
     package = Path(__file__).resolve().parents[1]
-    digest = hashlib.sha256(f"hydra-core {version('hydra-core')} omegaconf {version('omegaconf')}".encode())
-    for path in sorted(package.rglob("*.py")):
-        digest.update(str(path.relative_to(package)).encode() + b"\0" + path.read_bytes() + b"\0")
-    return digest.hexdigest()
+    return _files_digest(package, sorted(package.rglob("*.py")),
+                         salt=f"hydra-core {version('hydra-core')} omegaconf {version('omegaconf')}")
 
 
 _RESULTS_OVERRIDE = "paths.results="
@@ -392,16 +395,16 @@ def _move_paths(spec: dict, old: str, new: str) -> dict:
     return moved
 
 
-def _read_cached_plan(cache: Path) -> dict | None:
-    """The stored plan, or None when there is none or it is unreadable (then it is composed anew)."""
+def _read_cached_plan(cache: Path, results: str | None) -> list[RunSpec] | None:
+    """The stored plan with its paths under ``results``, or None when there is none or it is
+    unreadable or of another RunSpec (then it is composed anew)."""
     try:
-        stored = json.loads(cache.read_text())
-    except (OSError, ValueError):
+        specs = json.loads(cache.read_text())["runs"]
+        if results is not None:
+            specs = [_move_paths(spec, _RESULTS_PLACEHOLDER, results) for spec in specs]
+        return [RunSpec(**spec) for spec in specs]
+    except (OSError, ValueError, KeyError, TypeError):
         return None
-    fields = {field.name for field in dataclasses.fields(RunSpec)}
-    if "error" in stored or all(isinstance(spec, dict) and set(spec) == fields for spec in stored.get("runs", [None])):
-        return stored
-    return None
 
 
 def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
@@ -412,28 +415,18 @@ def run_plan(experiment: str, overrides: Sequence[str] = ()) -> list[RunSpec]:
     ``overrides`` are applied to every run (and so enter the hashes). The experiment's
     ``table.name`` must equal its file name: the paths and the Snakemake targets rely on it.
 
-    The plan (or the ConfigError it raises) is cached on disk under ``<cache>/run_plans``, keyed by
-    the experiment, the overrides and the content of ``conf/`` and of the package source, because
-    composing one costs ~0.3 s per (dataset, model) and the Snakefile plans every experiment on
-    each invocation.
+    The plan is cached on disk under ``<cache>/run_plans``, keyed by the experiment, the overrides
+    and the content of ``conf/`` and of the package source, because composing one costs ~0.3 s per
+    (dataset, model) and the Snakefile plans every experiment on each invocation. A plan that does
+    not compose is not cached: it fails fast, at its first composition.
     """
     from meshae.utils.atomic import atomic_write_text
 
     cache, results = _plan_cache_file(experiment, overrides), _results_override(overrides)
-    stored = _read_cached_plan(cache)
-    if stored is not None:
-        if "error" in stored:
-            raise ConfigError(stored["error"].replace(_RESULTS_OVERRIDE + _RESULTS_PLACEHOLDER, f"{_RESULTS_OVERRIDE}{results}"))
-        specs = stored["runs"]
-        if results is not None:
-            specs = [_move_paths(spec, _RESULTS_PLACEHOLDER, results) for spec in specs]
-        return [RunSpec(**spec) for spec in specs]
-    try:
-        specs = _compose_run_plan(experiment, overrides)
-    except ConfigError as error:
-        message = str(error).replace(f"{_RESULTS_OVERRIDE}{results}", _RESULTS_OVERRIDE + _RESULTS_PLACEHOLDER)
-        atomic_write_text(cache, json.dumps({"error": message}))
-        raise
+    cached = _read_cached_plan(cache, results)
+    if cached is not None:
+        return cached
+    specs = _compose_run_plan(experiment, overrides)
     stored = [dataclasses.asdict(spec) for spec in specs]
     if results is not None:
         stored = [_move_paths(spec, results, _RESULTS_PLACEHOLDER) for spec in stored]

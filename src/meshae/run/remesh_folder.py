@@ -427,9 +427,9 @@ def run_folder_job(smk) -> None:
     input failed (the summary names it)."""
     import logging
 
-    from meshae.run.snakemake_job import job_logging
+    from meshae.run.snakemake_job import job_scope
 
-    with job_logging(smk.log[0] if len(smk.log) else None):
+    with job_scope(smk):
         out_dir = Path(smk.output.json).parent
         reports = remesh_folder(smk.params.folder, out_dir, smk.params.config_name)
         failed = [item for item in reports if item.status == "failed"]

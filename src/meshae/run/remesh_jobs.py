@@ -18,7 +18,7 @@ from typing import Any, Mapping, Sequence
 
 import numpy as np
 
-from meshae.run.snakemake_job import job_logging
+from meshae.run.snakemake_job import job_scope
 
 __all__ = [
     "remesh_table", "remesh_config", "dataset_params", "remesh_shapes", "remesh_config_name",
@@ -169,7 +169,7 @@ def run_remesh_job(smk: Any, stage: str) -> None:
     overrides = list(smk.config.get("overrides", []))
     table = remesh_table(overrides)
     gallop_root = shared_data_dir() / "gallop"
-    with job_logging(smk.log[0] if len(smk.log) else None):
+    with job_scope(smk):
         if stage == "table":
             beams = [shape for dataset, shape, _ in remesh_shapes(overrides, gallop_available=True) if dataset == "beams"]
             table_7_1_job(list(smk.input), Path(smk.output.md).parent,

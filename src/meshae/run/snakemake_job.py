@@ -14,7 +14,7 @@ import sys
 from pathlib import Path
 from typing import Any, Iterator
 
-__all__ = ["job_logging", "job_overrides", "run_job"]
+__all__ = ["job_logging", "job_threads", "job_scope", "job_overrides", "run_job"]
 
 STAGES = ("prepare", "prepare_sr", "train", "evaluate", "table", "convergence_table")
 
@@ -78,32 +78,38 @@ def job_threads(threads: int) -> Iterator[None]:
         yield
 
 
+@contextlib.contextmanager
+def job_scope(smk: Any) -> Iterator[None]:
+    """What every Snakemake job of the package runs in: its log file (:func:`job_logging`) and
+    BLAS limited to its declared threads (:func:`job_threads`)."""
+    with job_logging(smk.log[0] if len(smk.log) else None), job_threads(smk.threads):
+        yield
+
+
 def run_job(smk: Any, stage: str) -> None:
     """Run ``stage`` for the Snakemake job object ``smk`` (the ``snakemake`` of a script)."""
     from meshae.run.config import compose_config
     from meshae.run import steps
 
-    log_path = smk.log[0] if len(smk.log) else None
-    with job_logging(log_path):
+    with job_scope(smk):
         overrides = job_overrides(stage, smk.wildcards, smk.threads, smk.config, smk.params)
         logging.getLogger("meshae").info("%s: overrides %s", stage, overrides)
         cfg = compose_config(overrides)
         if stage == "train":
             _check_run_key(cfg, smk.wildcards)
-        with job_threads(smk.threads):
-            try:
-                if stage == "table":
-                    steps.table_step(cfg, summaries=list(smk.input))
-                elif stage == "convergence_table":  # inputs named by model: each seed's run.json
-                    steps.convergence_table_step(cfg, runs={model: list(paths) for model, paths in smk.input.items()})
-                elif stage == "prepare_sr":
-                    # the rule names its inputs: "prepared" and one remeshing per sequence name
-                    steps.prepare_sr_step(cfg, remeshings={k: v for k, v in smk.input.items() if k != "prepared"})
-                else:
-                    getattr(steps, f"{stage}_step")(cfg)
-            except Exception:
-                logging.getLogger("meshae").exception("%s failed", stage)
-                raise
+        try:
+            if stage == "table":
+                steps.table_step(cfg, summaries=list(smk.input))
+            elif stage == "convergence_table":  # inputs named by model: each seed's run.json
+                steps.convergence_table_step(cfg, runs={model: list(paths) for model, paths in smk.input.items()})
+            elif stage == "prepare_sr":
+                # the rule names its inputs: "prepared" and one remeshing per sequence name
+                steps.prepare_sr_step(cfg, remeshings={k: v for k, v in smk.input.items() if k != "prepared"})
+            else:
+                getattr(steps, f"{stage}_step")(cfg)
+        except Exception:
+            logging.getLogger("meshae").exception("%s failed", stage)
+            raise
     for output in smk.output:
         if not Path(output).exists():
             sys.exit(f"{stage}: expected output {output} was not written (config paths and rule outputs disagree)")

@@ -196,9 +196,9 @@ def table_step(cfg: DictConfig, chosen_files: Sequence[str | Path]) -> Path:
 def run_timeseries_job(smk: Any, stage: str) -> None:
     """Body of ``workflow/scripts/timeseries_<stage>.py`` for the Snakemake job object ``smk``."""
     from meshae.run.config import compose_config
-    from meshae.run.snakemake_job import job_logging
+    from meshae.run.snakemake_job import job_scope
 
-    with job_logging(smk.log[0] if len(smk.log) else None):
+    with job_scope(smk):
         names = dict(smk.wildcards.items())
         overrides = [f"paths.results={smk.config['results'].rstrip('/')}", f"experiment={names.get('table') or smk.params.table}"]
         if "dataset" in names:

@@ -58,6 +58,7 @@ from meshae.geometry.diffusion_operators import DiffusionOperators, diffusion_op
 from meshae.models.base import (ConnectivityInfo, MeshAutoencoder, pack_with_point_and_scale, register_model,
                                 unpack_with_point_and_scale)
 from meshae.nn.diffusionnet import DiffusionNet
+from meshae.nn.losses import distance_matrix_loss
 
 __all__ = ["CCLBAutoencoder", "normalize_unit_area_torch", "distance_matrix_loss"]
 
@@ -85,18 +86,6 @@ def normalize_unit_area_torch(vertices: torch.Tensor, faces: torch.Tensor | np.n
     centre = torch.as_tensor(np.asarray(params.center), dtype=vertices.dtype, device=vertices.device).reshape(-1, 1, 3)
     scale = torch.as_tensor(np.asarray(params.scale), dtype=vertices.dtype, device=vertices.device).reshape(-1, 1, 1)
     return (vertices - centre) * scale, (centre, scale)
-
-
-def distance_matrix_loss(target: torch.Tensor, reconstruction: torch.Tensor, max_vertices: int) -> torch.Tensor:
-    """The reconstruction loss L2 of §5.3.4 ([HAGO23]): the mean squared difference of the
-    pairwise-distance matrices of target and reconstruction ``(B, n, 3)``; meshes with more than
-    ``max_vertices`` vertices are resampled to that many (one random draw of torch's global RNG
-    per batch, the same vertices in both)."""
-    n = target.shape[1]
-    if n > max_vertices:
-        chosen = torch.randperm(n, device=target.device)[:max_vertices]
-        target, reconstruction = target[:, chosen], reconstruction[:, chosen]
-    return torch.mean((torch.cdist(target, target) - torch.cdist(reconstruction, reconstruction)) ** 2)
 
 
 @dataclass

@@ -162,3 +162,21 @@ def test_a_snakemake_job_runs_its_stage_with_blas_limited_to_its_threads(tmp_pat
     snakemake_job.run_job(job, "prepare")
     assert seen and seen[0] and set(seen[0]) == {1}
     assert [pool["num_threads"] for pool in threadpool_info() if pool["user_api"] == "blas"] == before
+
+
+def test_a_shared_run_keeps_the_table_it_was_trained_under(tmp_path):
+    """A new table that shares a finished run (and sorts first) must not change the train job's
+    params: the recorded table wins while it still plans the run; else the planned one."""
+    import json
+
+    from meshae.run.snakemake_job import recorded_table, train_table
+
+    run_json = tmp_path / "run.json"
+    assert recorded_table(run_json) is None and train_table("table_a", ["table_a", "table_b"], run_json) == "table_a"
+    run_json.write_text(json.dumps({"experiment": "table_b"}))  # a run written before "table" was recorded
+    assert train_table("table_a", ["table_a", "table_b"], run_json) == "table_b"
+    run_json.write_text(json.dumps({"experiment": "my_mlflow_name", "table": "table_b"}))
+    assert train_table("table_a", ["table_a", "table_b"], run_json) == "table_b"
+    assert train_table("table_a", ["table_a"], run_json) == "table_a"  # table_b no longer plans it
+    run_json.write_text("{not json")
+    assert train_table("table_a", ["table_a", "table_b"], run_json) == "table_a"

@@ -64,7 +64,22 @@ def run_index(dataset, model):
             for spec in _plan_or_skip(table) or ():
                 if (spec.dataset, spec.model) == (dataset, model):
                     index.setdefault(spec.run_key, spec)
+                    RUN_TABLES.setdefault((dataset, model, spec.run_key), []).append(table)
     return index
+
+
+RUN_TABLES = {}  # (dataset, model, run key) -> the tables that plan the run, in run_index's order
+
+
+def train_table(wildcards):
+    """The table a train job composes from (meshae.run.snakemake_job.train_table): the one its
+    finished run was trained under while that table still plans it, so that adding a table that
+    shares the run leaves the job's params, and the run, alone."""
+    from meshae.run.snakemake_job import train_table as choose
+
+    spec = train_spec(wildcards)
+    run_json = Path(RESULTS, "train", wildcards.dataset, wildcards.model, wildcards.run, "run.json")
+    return choose(spec.table, RUN_TABLES.get((wildcards.dataset, wildcards.model, wildcards.run), []), run_json)
 
 
 def train_spec(wildcards):

@@ -45,6 +45,29 @@ def job_overrides(stage: str, wildcards: Any, threads: int, workflow_config: dic
     return overrides + list(workflow_config.get("overrides", []))
 
 
+def recorded_table(run_json: str | Path) -> str | None:
+    """The table a finished training run was composed from, as its ``run.json`` records it
+    (``table``; runs written before it was recorded: their MLflow ``experiment``, which defaults to
+    the table's name), or None where there is no readable record."""
+    import json
+
+    try:
+        info = json.loads(Path(run_json).read_text())
+    except (OSError, ValueError):
+        return None
+    table = info.get("table", info.get("experiment")) if isinstance(info, dict) else None
+    return table if isinstance(table, str) else None
+
+
+def train_table(planned: str, tables: list[str], run_json: str | Path) -> str:
+    """The table a train job composes its config from. A run shared by several tables (the same
+    config hash) keeps the one it was trained under while that table still plans it; otherwise the
+    planned one (the first in the DAG's order). The table is a param of the job, so without this
+    a new experiment that shares a run and sorts first would change the param and retrain it."""
+    recorded = recorded_table(run_json)
+    return recorded if recorded in tables else planned
+
+
 def _check_run_key(cfg: Any, wildcards: Any) -> None:
     from meshae.run.config import run_key
 

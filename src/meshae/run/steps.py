@@ -329,7 +329,7 @@ def train_step(cfg: DictConfig) -> Path:
     tracker.log_artifact(config_path)
     tracker.end()
     info = {"run_id": run_id, "tracking_uri": tracker.uri if tracker.enabled else None,
-            "experiment": cfg.tracking.experiment, "config_hash": fingerprint, "code_version": version,
+            "experiment": cfg.tracking.experiment, "table": cfg.table.name, "config_hash": fingerprint, "code_version": version,
             "train_seconds": seconds, "parameters": models.n_parameters,
             "trained_on": [m.name for m in members if not m.test_only],
             "test_only": [m.name for m in members if m.test_only],

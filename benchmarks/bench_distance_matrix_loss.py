@@ -29,7 +29,6 @@ def _measure(variant: str, n: int, threads: int, repeats: int) -> dict:
     generator = torch.Generator().manual_seed(0)
     target = torch.randn(1, n, 3, generator=generator)
     reconstruction = (target + 0.01 * torch.randn(1, n, 3, generator=generator)).requires_grad_()
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
     times = []
     for _ in range(repeats + 1):
         began = time.perf_counter()
@@ -37,8 +36,7 @@ def _measure(variant: str, n: int, threads: int, repeats: int) -> dict:
         loss.backward()
         times.append(time.perf_counter() - began)
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    return {"seconds": min(times[1:]), "peak_gib": peak / 2**20, "growth_gib": (peak - before) / 2**20,
-            "loss": float(loss)}
+    return {"seconds": min(times[1:]), "peak_gib": peak / 2**20, "loss": float(loss)}
 
 
 def main() -> None:

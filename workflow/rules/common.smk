@@ -54,32 +54,26 @@ def _lists(table, dataset, model):
 @functools.lru_cache(maxsize=None)
 def run_index(dataset, model):
     """{run key: RunSpec} of (dataset, model) over every experiment: a training run is named by its
-    config hash, not by a table, so tables with the same run share it (the first table names it).
+    config hash, not by a table, so tables with the same run share it. The table it is composed
+    from (a param of its train job, and its MLflow experiment) is the one a finished run was
+    trained under while that table still plans it, else the first that plans it
+    (meshae.run.snakemake_job.train_table): adding a table that shares a run leaves it alone.
     Only the experiments whose table lists the dataset and the model are planned."""
-    index = {}
+    from meshae.run.snakemake_job import train_table
+
+    planned = {}
     # external tables too (Table 9.5's study trains through the train rule), but after the
-    # reconstruction tables: a run both plan is named (MLflow experiment) by the reconstruction table
+    # reconstruction tables: a new run both plan is named by the reconstruction table
     for table in sorted(EXPERIMENTS, key=lambda name: name in config["external_tables"]):
         if _lists(table, dataset, model):
             for spec in _plan_or_skip(table) or ():
                 if (spec.dataset, spec.model) == (dataset, model):
-                    index.setdefault(spec.run_key, spec)
-                    RUN_TABLES.setdefault((dataset, model, spec.run_key), []).append(table)
+                    planned.setdefault(spec.run_key, {}).setdefault(spec.table, spec)
+    index = {}
+    for key, by_table in planned.items():
+        run_json = Path(RESULTS, "train", dataset, model, key, "run.json")
+        index[key] = by_table[train_table(next(iter(by_table)), list(by_table), run_json)]
     return index
-
-
-RUN_TABLES = {}  # (dataset, model, run key) -> the tables that plan the run, in run_index's order
-
-
-def train_table(wildcards):
-    """The table a train job composes from (meshae.run.snakemake_job.train_table): the one its
-    finished run was trained under while that table still plans it, so that adding a table that
-    shares the run leaves the job's params, and the run, alone."""
-    from meshae.run.snakemake_job import train_table as choose
-
-    spec = train_spec(wildcards)
-    run_json = Path(RESULTS, "train", wildcards.dataset, wildcards.model, wildcards.run, "run.json")
-    return choose(spec.table, RUN_TABLES.get((wildcards.dataset, wildcards.model, wildcards.run), []), run_json)
 
 
 def train_spec(wildcards):

@@ -41,7 +41,7 @@ rule timeseries_features:
     wildcard_constraints:
         run="seed[0-9]+-[0-9a-f]+",
     params:
-        table=train_table,
+        table=lambda wildcards: train_spec(wildcards).table,
         seed=lambda wildcards: train_spec(wildcards).seed,
     log:
         f"{RESULTS}/logs/timeseries/features/{{dataset}}/{{model}}/{{run}}.log",

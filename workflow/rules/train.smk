@@ -13,7 +13,7 @@ rule train:
         run="seed[0-9]+-[0-9a-f]+",
     params:
         config_hash=lambda wildcards: train_spec(wildcards).config_hash,
-        table=train_table,
+        table=lambda wildcards: train_spec(wildcards).table,
         seed=lambda wildcards: train_spec(wildcards).seed,
     log:
         f"{RESULTS}/logs/train/{{dataset}}/{{model}}/{{run}}.log",

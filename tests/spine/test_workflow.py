@@ -5,7 +5,9 @@ depends on them."""
 from __future__ import annotations
 
 import json
+import os
 import re
+import shutil
 import subprocess
 import sys
 
@@ -17,8 +19,9 @@ ROOT = project_root()
 SNAKEMAKE = [sys.executable, "-m", "snakemake", "--nolock"]  # --nolock: a user's run may hold the repo's lock
 
 
-def snakemake(*args: str, timeout: int = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([*SNAKEMAKE, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+def snakemake(*args: str, timeout: int = 300, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
+    return subprocess.run([*SNAKEMAKE, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout,
+                          env=None if env is None else {**os.environ, **env})
 
 
 def planned_jobs(output: str) -> dict[str, int]:
@@ -74,11 +77,19 @@ def test_schema_rejects_a_wrong_workflow_config_key():
     assert result.returncode != 0 and "result" in result.stdout + result.stderr
 
 
-@pytest.mark.slow
-def test_smoke_run_then_nothing_to_do_then_only_affected_jobs(tmp_path):
-    first = snakemake("-c2", "smoke", "--config", f"results={tmp_path}", timeout=600)
+@pytest.fixture(scope="module")
+def smoke_run(tmp_path_factory):
+    """The results folder of one real `snakemake -c2 smoke` run, and that run's job counts."""
+    results = tmp_path_factory.mktemp("smoke-results")
+    first = snakemake("-c2", "smoke", "--config", f"results={results}", timeout=600)
     assert first.returncode == 0, first.stdout[-3000:] + first.stderr[-3000:]
-    assert planned_jobs(first.stdout + first.stderr) == {"prepare": 1, "train": 2, "evaluate": 2, "table": 1, "smoke": 1}
+    return results, planned_jobs(first.stdout + first.stderr)
+
+
+@pytest.mark.slow
+def test_smoke_run_then_nothing_to_do_then_only_affected_jobs(smoke_run):
+    tmp_path, first_jobs = smoke_run
+    assert first_jobs == {"prepare": 1, "train": 2, "evaluate": 2, "table": 1, "smoke": 1}
     table = (tmp_path / "tables/smoke.md").read_text()
     assert "| PCA" in table and "| FC-AE" in table
     (log,) = tmp_path.glob("logs/train/syn_tiny/fc_ae/seed0-*.log")
@@ -100,6 +111,24 @@ def test_smoke_run_then_nothing_to_do_then_only_affected_jobs(tmp_path):
     # a table setting re-builds the table only; a dataset parameter re-runs everything
     assert planned("table.title=renamed") == {"table": 1, "smoke": 1}
     assert planned("dataset.params.noise_std=0.2") == {"prepare": 1, "train": 2, "evaluate": 2, "table": 1, "smoke": 1}
+
+
+@pytest.mark.slow
+def test_a_new_table_sharing_finished_runs_does_not_retrain_them(smoke_run, tmp_path):
+    """A table added beside smoke with the same runs, named to sort before it (the first planning
+    table in sorted order names a new run): its target evaluates smoke's runs without training,
+    and smoke's own train jobs keep their params (no "Params have changed" retraining)."""
+    results, _ = smoke_run
+    conf = tmp_path / "conf"
+    shutil.copytree(ROOT / "conf", conf)
+    (conf / "experiment/shared_smoke.yaml").write_text(
+        "# @package _global_\ndefaults:\n  - smoke\n  - _self_\ntable:\n  name: shared_smoke\n")
+    env = {"MESHAE_CONF_DIR": str(conf)}
+    shared = snakemake("-n", "shared_smoke", "--config", f"results={results}", env=env)
+    assert shared.returncode == 0, shared.stdout[-3000:] + shared.stderr[-3000:]
+    assert planned_jobs(shared.stdout + shared.stderr) == {"evaluate": 2, "table": 1, "shared_smoke": 1}
+    again = snakemake("-n", "smoke", "--config", f"results={results}", env=env)
+    assert again.returncode == 0 and "Nothing to be done" in again.stdout + again.stderr, again.stdout[-3000:]
 
 
 def test_remesh_folder_target_needs_its_folder_and_plans_one_job(tmp_path):

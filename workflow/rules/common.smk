@@ -4,8 +4,11 @@ import functools
 import sys
 from pathlib import Path
 
+from meshae.run.config import experiment_names
+
 RESULTS = config["results"].rstrip("/")
-EXPERIMENTS = sorted(p.stem for p in Path("conf/experiment").glob("*.yaml"))
+# the experiments of the conf/ that composes them (MESHAE_CONF_DIR, meshae.run.config.config_dir)
+EXPERIMENTS = experiment_names()
 # The generic `table` job builds every table except the external ones.
 RECONSTRUCTION_TABLE = r"(?!(?:{})\b)[A-Za-z0-9_]+".format("|".join(config["external_tables"]) or "\\b\\B")
 

@@ -198,6 +198,14 @@ def test_table_bar_figure_draws_ours_and_the_thesis_where_they_exist():
     assert canvas.x0 <= legend.x0 and legend.x1 <= canvas.x1 and canvas.y0 <= legend.y0  # not cropped
     assert legend.y1 <= axis.get_window_extent(renderer).y0  # below the axes, covering no bar
 
+    long_title = "Fig. 8.13 in a REDUCED setting: RecErr on the GALLOP horse against k2 (hr = k2 · F = 1,040; 6 of 100 epochs)"
+    figure = table_bar_figure(frame, title=long_title)
+    figure.canvas.draw()
+    title = figure.axes[0].title
+    box = title.get_window_extent(figure.canvas.get_renderer())
+    assert title.get_text().replace("\n", " ") == long_title
+    assert figure.bbox.x0 <= box.x0 and box.x1 <= figure.bbox.x1  # wrapped, not cut at the edges
+
 
 def test_table_bar_figure_tick_labels_of_long_column_names_do_not_collide():
     import pandas as pd

@@ -19,6 +19,7 @@ state, no display); :func:`save_figure` writes one atomically.
 from __future__ import annotations
 
 import re
+import textwrap
 
 from dataclasses import dataclass
 from pathlib import Path
@@ -335,8 +336,8 @@ def table_bar_figure(frame: pd.DataFrame, title: str = "", value_label: str = "R
     labels = [str(model) for model in models] + ["thesis (hatched); ours filled, ± std over seeds"]
     # below the axes, not inside: with many models an inner legend covered the bars (fig_8_11_reduced)
     figure.legend(handles, labels, fontsize=7, ncol=3, loc="outside lower center")
-    if title:
-        axis.set_title(title, fontsize=9)
+    if title:  # wrapped to the figure's width: a long reduced-setting title ran off both edges (fig_8_13_reduced)
+        axis.set_title(textwrap.fill(title, max(40, int(figure.get_figwidth() / 0.075))), fontsize=9)
     return figure
 
 

@@ -13,7 +13,9 @@ numbers. For the camel this is exact: its irregular frames are *derived* from th
 through the same projection (SOURCES.md 1d), so its floor (the authors' SR test frames
 themselves carried back) is ~1e-11 and its RecErr is the thesis's quantity computed on the
 thesis's own SR data. Horse and elephant carry the floor of the authors' remeshing (Table 7.1,
-"authors' SR": 0.41 and 6.50).
+"authors' SR": 0.41 and 6.50). The column "on derived" measures against frames derived from the
+authors' SR test frames the way the camel's are, for every animal (floor 0 by construction): for
+the horse and the elephant it shows what the camel's derivation takes away.
 
 Our tables normalize each animal by the min / max of its frames (``normalization: sequence``).
 For horse and elephant that is the files' frame; the derived camel's frames span 0.9 % less than
@@ -63,7 +65,7 @@ def main() -> None:
     root = shared_data_dir() / "gallop"
     irregular = {sequence.name: sequence for sequence in load_gallop(root)}
     backs = {}
-    print(f"{'model':16} {'animal':9} {'floor':>8} {'RecErr on IR':>13} {'SR MSE x1e-4':>13} {'thesis 8.6':>11}")
+    print(f"{'model':16} {'animal':9} {'floor':>8} {'RecErr on IR':>13} {'on derived':>11} {'SR MSE x1e-4':>13} {'thesis 8.6':>11}")
     for name in args.models:
         cfg = run_config(args.table, name, args.seed, args.results)
         model = load_model_bundle(Path(run_dir_of(cfg)) / "model.pt").joint
@@ -76,11 +78,14 @@ def main() -> None:
                 raise ValueError(f"{animal}: {len(inputs)} SR but {len(truth)} irregular test frames")
             if animal not in backs:
                 backs[animal] = way_back(root, animal, sequence.faces)
-            floor = float(np.mean(reconstruction_error(truth, sr_to_ir(backs[animal], inputs.astype(np.float64)))))
-            rec_err = float(np.mean(reconstruction_error(truth, sr_to_ir(backs[animal], outputs.astype(np.float64)))))
+            derived = sr_to_ir(backs[animal], inputs.astype(np.float64))
+            carried = sr_to_ir(backs[animal], outputs.astype(np.float64))
+            floor = float(np.mean(reconstruction_error(truth, derived)))
+            rec_err = float(np.mean(reconstruction_error(truth, carried)))
+            on_derived = float(np.mean(reconstruction_error(derived, carried)))
             sr_mse = float(((outputs - inputs) ** 2).sum(-1).mean()) * 1e4
             thesis = THESIS_TABLE_8_6.get(name, (float("nan"),) * 3)[ANIMALS.index(animal)]
-            print(f"{name:16} {animal:9} {floor:8.3g} {rec_err:13.3g} {sr_mse:13.3g} {thesis:11.3g}")
+            print(f"{name:16} {animal:9} {floor:8.3g} {rec_err:13.3g} {on_derived:11.3g} {sr_mse:13.3g} {thesis:11.3g}")
 
 
 if __name__ == "__main__":

@@ -31,8 +31,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from meshae.datasets.gallop import load_gallop, load_gallop_reference_pose, load_gallop_semiregular
-from meshae.datasets.readers import read_mesh
+from meshae.datasets.gallop import load_gallop, load_gallop_authors_reference_template, load_gallop_semiregular
 from meshae.geometry.metrics import reconstruction_error
 from meshae.paths import shared_data_dir
 from meshae.remesh.parametrize import parametrize, sr_to_ir
@@ -40,18 +39,17 @@ from meshae.run.config import run_config, run_dir_of
 from meshae.run.steps import load_members
 from meshae.studies.reconstruction import reconstruct_model_mesh
 from meshae.studies.remeshing import normalized_frames
+from meshae.studies.tables import THESIS_MODEL_IDS, load_thesis_numbers, thesis_cell
 from meshae.training.bundle import load_model_bundle
 
-THESIS_TABLE_8_6 = {"cosma_spectral": (1.2, 3.3, 24.1), "cosma_spatial": (1.5, 4.1, 46.0)}
-ANIMALS = ("horse", "camel", "elephant")
 
-
-def way_back(root: Path, animal: str, ir_faces: np.ndarray):
-    """The parametrization of the irregular reference pose on the authors' SR template of it."""
-    theirs = load_gallop_semiregular(root, [animal])[0]
-    template = read_mesh(theirs.info["template_projected"])
-    reference = load_gallop_reference_pose(root, animal, ir_faces)
-    return parametrize(template.vertices, template.faces, reference, ir_faces)
+def animal_context(root: Path, sequence) -> tuple[np.ndarray, object]:
+    """The irregular test frames in the files' [-1, 1] frame, and the parametrization of the
+    irregular reference pose on the authors' SR template of it (the way back)."""
+    theirs = load_gallop_semiregular(root, [sequence.name])[0]
+    reference, sr_template, sr_faces = load_gallop_authors_reference_template(root, theirs, sequence.faces)
+    truth = normalized_frames(sequence)[np.asarray(sequence.split) == "test"]
+    return truth, parametrize(sr_template, sr_faces, reference, sequence.faces)
 
 
 def main() -> None:
@@ -64,29 +62,27 @@ def main() -> None:
     torch.set_num_threads(1)
     root = shared_data_dir() / "gallop"
     irregular = {sequence.name: sequence for sequence in load_gallop(root)}
-    backs = {}
-    print(f"{'model':16} {'animal':9} {'floor':>8} {'RecErr on IR':>13} {'on derived':>11} {'SR MSE x1e-4':>13} {'thesis 8.6':>11}")
+    numbers, contexts = load_thesis_numbers(), {}
+    print(f"{'model':16} {'animal':9} {'floor':>8} {'RecErr on IR':>13} {'on derived':>11} {'SR MSE x1e-4':>13} {'thesis 8.6':>12}")
     for name in args.models:
         cfg = run_config(args.table, name, args.seed, args.results)
         model = load_model_bundle(Path(run_dir_of(cfg)) / "model.pt").joint
         for member in load_members(cfg, model.input_kind):
             animal = member.name.removesuffix("_sr4")
-            sequence = irregular[animal]
-            truth = normalized_frames(sequence)[np.asarray(sequence.split) == "test"]
+            if animal not in contexts:
+                contexts[animal] = animal_context(root, irregular[animal])
+            truth, back = contexts[animal]
             inputs, outputs = reconstruct_model_mesh(model, member, "test", device="cpu")
             if len(inputs) != len(truth):
                 raise ValueError(f"{animal}: {len(inputs)} SR but {len(truth)} irregular test frames")
-            if animal not in backs:
-                backs[animal] = way_back(root, animal, sequence.faces)
-            derived = sr_to_ir(backs[animal], inputs.astype(np.float64))
-            carried = sr_to_ir(backs[animal], outputs.astype(np.float64))
+            derived = sr_to_ir(back, inputs.astype(np.float64))
+            carried = sr_to_ir(back, outputs.astype(np.float64))
             floor = float(np.mean(reconstruction_error(truth, derived)))
             rec_err = float(np.mean(reconstruction_error(truth, carried)))
             on_derived = float(np.mean(reconstruction_error(derived, carried)))
             sr_mse = float(((outputs - inputs) ** 2).sum(-1).mean()) * 1e4
-            thesis = THESIS_TABLE_8_6.get(name, (float("nan"),) * 3)[ANIMALS.index(animal)]
-            print(f"{name:16} {animal:9} {floor:8.3g} {rec_err:13.3g} {on_derived:11.3g} {sr_mse:13.3g} {thesis:11.3g}")
-
+            thesis = thesis_cell(numbers, "8.6", animal, THESIS_MODEL_IDS.get(name, name))
+            print(f"{name:16} {animal:9} {floor:8.3g} {rec_err:13.3g} {on_derived:11.3g} {sr_mse:13.3g} {thesis:>12}")
 
 if __name__ == "__main__":
     main()

@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 
 from dataset_files import grid_mesh, write_obj
-from meshae.datasets.gallop import load_gallop, load_gallop_obj_folder, load_gallop_reference_pose, load_gallop_semiregular
+from meshae.datasets.gallop import (
+    load_gallop, load_gallop_authors_reference_template, load_gallop_obj_folder, load_gallop_semiregular,
+)
 from meshae.errors import MeshDataError
 
 SIZES = {"horse": 8431, "camel": 21887, "elephant": 42321}
@@ -69,21 +71,32 @@ def test_derived_camel_is_the_authors_sr_camel_carried_back_in_the_files_frame(s
     """SOURCES.md 1d, checked: the camel's irregular frames, in the files' norm_min / norm_max frame,
     are the authors' SR frames carried through the reference pose's projection onto their SR
     template; a min-max normalization of the derived frames themselves scales them 0.88 % more."""
-    from meshae.datasets.readers import read_mesh
     from meshae.geometry.normalize import normalize_to_unit_cube
     from meshae.remesh.parametrize import parametrize, sr_to_ir
     from meshae.studies.remeshing import normalized_frames
 
     camel, root = gallop["camel"], shared_data / "gallop"
     theirs = load_gallop_semiregular(root, ["camel"])[0]
-    template = read_mesh(theirs.info["template_projected"])
-    back = parametrize(template.vertices, template.faces, load_gallop_reference_pose(root, "camel", camel.faces), camel.faces)
+    reference, sr_template, sr_faces = load_gallop_authors_reference_template(root, theirs, camel.faces)
+    back = parametrize(sr_template, sr_faces, reference, camel.faces)
     carried = sr_to_ir(back, theirs.vertices[::8].astype(np.float64))
     in_files_frame = normalized_frames(camel)[::8]
     assert np.abs(carried - in_files_frame).max() < 1e-5
     _, own = normalize_to_unit_cube(camel.vertices, keep_aspect=True, method="minmax")
     files_scale = 2.0 / (camel.info["norm_max"] - camel.info["norm_min"])
     assert float(own.scale) / files_scale == pytest.approx(1.0088, abs=2e-4)
+
+
+def test_authors_reference_template_of_another_mesh_is_refused(tmp_path):
+    from meshae.datasets.contract import MeshSequence
+
+    vertices, faces = grid_mesh(3, 2)
+    template = write_obj(tmp_path / "camel_proj2ref.obj", vertices, faces)
+    frames = np.zeros((2, len(vertices) + 1, 3), dtype=np.float32)  # one vertex more than the template
+    theirs = MeshSequence("camel_sr4", faces.astype(np.int32), frames, ["train", "test"],
+                          info={"animal": "camel", "template_projected": str(template)})
+    with pytest.raises(MeshDataError, match="SR template has 12 vertices, the camel SR frames 13"):
+        load_gallop_authors_reference_template(tmp_path, theirs, faces)
 
 
 def test_sumner_and_cragl_folders_are_ordered_by_frame_number(tmp_path):

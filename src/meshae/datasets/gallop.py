@@ -253,3 +253,19 @@ def load_gallop_reference_pose(root: str | Path, animal: str, faces: np.ndarray)
     if mesh.faces.shape != np.asarray(faces).shape or not np.array_equal(mesh.faces, faces):
         raise MeshDataError("reference pose does not share the sequence's faces", path)
     return mesh.vertices
+
+
+
+def load_gallop_authors_reference_template(
+    root: str | Path, semiregular: MeshSequence, faces: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(irregular reference pose, the authors' SR vertices of it, their faces)`` for one animal:
+    the pair whose projection parametrizes the authors' SR frames (``semiregular``, from
+    :func:`load_gallop_semiregular`) on the irregular mesh (``faces``), as the camel's frames were
+    derived (SOURCES.md 1d) and as Table 7.1 measures their frames (``..._proj2ref_igl.obj``)."""
+    animal = semiregular.info["animal"]
+    template = read_mesh(semiregular.info["template_projected"])
+    if len(template.vertices) != semiregular.n_vertices:
+        raise MeshDataError(f"the SR template has {len(template.vertices)} vertices, the {animal} SR frames "
+                            f"{semiregular.n_vertices}", semiregular.info["template_projected"])
+    return load_gallop_reference_pose(root, animal, faces), template.vertices, template.faces

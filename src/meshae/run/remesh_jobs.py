@@ -249,14 +249,12 @@ def shape_errors_job(
     _remeshing_picture(result, dataset, shape, Path(out_json).with_suffix(".png"))
     authors = None
     if authors_root is not None and dataset == "gallop":
-        from meshae.datasets.gallop import load_gallop_reference_pose, load_gallop_semiregular
-        from meshae.datasets.readers import read_mesh
+        from meshae.datasets.gallop import load_gallop_authors_reference_template, load_gallop_semiregular
 
         theirs = load_gallop_semiregular(authors_root, [shape])[0]
         explicit = None
         if template == "reference":  # their SR of the reference pose ("..._proj2ref_igl.obj")
-            sr_template = read_mesh(theirs.info["template_projected"])
-            explicit = (load_gallop_reference_pose(authors_root, shape, sequence.faces), sr_template.vertices, sr_template.faces)
+            explicit = load_gallop_authors_reference_template(authors_root, theirs, sequence.faces)
         authors = (theirs.vertices, theirs.faces, explicit)
     payload = shape_errors(frames, sequence.faces, result, shape=shape,
                            frames_index=np.arange(0, len(frames), max(1, int(frame_stride))), authors=authors,

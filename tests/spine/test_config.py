@@ -95,6 +95,7 @@ def test_stage_hashes_change_only_with_what_the_stage_depends_on():
     assert changed(["dataset.params.noise_std=0.2"]) == {"prepare", "train", "evaluate"}
     assert changed(["dataset.shape_key=[alpha]"]) == {"evaluate"}
     assert changed(["train.progress=false", "train.threads=2", "paths.results=/elsewhere"]) == set()
+    assert changed(["train.test_every=1", "train.checkpoint_every=1"]) == set()  # read the model, never change it
     assert changed(["table.title=other"]) == {"table"}
     # settings that change nothing keep the hashes of the runs made before their keys existed
     assert changed(["train.lr_decay_every=55"]) == set()  # lr_decay 1.0: a constant rate

@@ -21,7 +21,7 @@ from meshae.remesh.collection import load_sr_collection
 from meshae.remesh.pipeline import remesh_mesh, save_remeshing
 from meshae.run.remesh_jobs import remesh_config
 from meshae.studies.reconstruction import (fit_models, normalize_sequences, per_shape_errors, reconstruct,
-                                          reconstruct_irregular, summarize)
+                                           rec_err_callback, rec_err_curve, reconstruct_irregular, summarize)
 from meshae.training import TrainSettings, load_checkpoint, train_model
 from meshae.training.bundle import load_model_bundle, save_model_bundle
 
@@ -108,8 +108,8 @@ def test_identity_round_trip_reproduces_the_table_7_1_error(results):
 
 
 def test_joint_model_trained_on_two_connectivities_through_the_console_scripts(results):
-    common = ["model=patch_fc_ae", "train.epochs=3", "train.device=cpu", "train.batch_size=4", *DATASET,
-              f"paths.results={results}"]
+    common = ["model=patch_fc_ae", "train.epochs=3", "train.device=cpu", "train.batch_size=4", "train.test_every=2",
+              *DATASET, f"paths.results={results}"]
     trained = _run("meshae-train", *common)
     assert trained.returncode == 0, trained.stderr[-3000:]
     evaluated = _run("meshae-evaluate", *common)
@@ -137,6 +137,10 @@ def test_joint_model_trained_on_two_connectivities_through_the_console_scripts(r
         on_sr = reconstruct(models.joint, inputs, device="cpu", key=member.name)
         np.testing.assert_allclose(per_shape.loc[per_shape["sequence"] == member.name, "model_mse"],
                                    ((on_sr - inputs) ** 2).sum(-1).mean(-1), rtol=1e-4)
+    # the test curve of train.test_every ends where the evaluation step's RecErr is
+    curve = info["test_rec_err_history"]["joint"]
+    assert curve["epoch"] == [2, 3]
+    assert curve["test_rec_err"][-1] == pytest.approx(per_shape["rec_err"].mean(), rel=1e-6)
     sizes = per_shape.groupby("sequence")["n_vertices"].first()
     assert sizes["rail_left"] != sizes["crash_box_left"]  # two connectivities, one model, irregular RecErr
     # the concatenated patch embeddings of every test frame: (frames, #patches x hr_p)
@@ -202,6 +206,44 @@ def test_test_only_sequence_is_reconstructed_by_the_joint_model_and_skipped_by_p
     assert set(per_shape_errors(per_animal, members)["sequence"]) == {"rail_left"}
     with pytest.raises(ValueError, match="every sequence is test_only"):
         fit_models(_members(results, test_only=COMPONENTS), lambda s: build_model("patch_pca", None, 4), TrainSettings())
+
+
+def test_test_error_curve_matches_the_evaluation_and_leaves_the_training_unchanged(results, tmp_path):
+    members = _members(results)
+    settings = TrainSettings(epochs=5, batch_size=4, seed=2, device="cpu", progress=False, checkpoint_every=2)
+
+    def build(_sequence):
+        return build_model("patch_fc_ae", None, 3, hidden=[16])
+
+    plain, plain_histories = fit_models(members, build, settings)
+    tested, histories = fit_models(members, build, settings, test_every=2, test_batch_size=3)
+    for key, value in _weights(plain.joint).items():  # evaluating in between changes no weight
+        torch.testing.assert_close(_weights(tested.joint)[key], value, rtol=0, atol=0)
+    assert [h["train_loss"] for h in histories["joint"]] == [h["train_loss"] for h in plain_histories["joint"]]
+    curve = rec_err_curve(histories["joint"])
+    assert curve["epoch"] == [2, 4, 5]  # every 2nd epoch and the last
+    assert set(curve) == {"epoch", "test_rec_err", "test_rec_err/rail_left", "test_rec_err/crash_box_left"}
+    final = per_shape_errors(tested, members)  # what the evaluation step reports
+    assert curve["test_rec_err"][-1] == pytest.approx(final["rec_err"].mean(), rel=1e-9)
+    for name in COMPONENTS:
+        assert curve[f"test_rec_err/{name}"][-1] == pytest.approx(
+            final.loc[final["sequence"] == name, "rec_err"].mean(), rel=1e-9)
+    assert curve["test_rec_err"][0] > curve["test_rec_err"][-1]  # it learns
+    assert rec_err_curve(plain_histories["joint"]) == {}
+    # the points survive an interruption: they are part of the checkpointed history
+    with pytest.raises(KeyboardInterrupt):
+        fit_models(members, build, settings, checkpoint_dir=tmp_path, fingerprint="f", test_every=2,
+                   callbacks_for=lambda _unit: [_StopAfter(3)])
+    _, resumed = fit_models(members, build, settings, checkpoint_dir=tmp_path, fingerprint="f", test_every=2)
+    assert rec_err_curve(resumed["joint"])["test_rec_err"] == pytest.approx(curve["test_rec_err"], rel=1e-9)
+    per_component, per_histories = fit_models(members, lambda s: build_model("fc_ae", s.n_vertices, 3, hidden=[16]),
+                                              settings, test_every=5)
+    for name in COMPONENTS:  # a per-connectivity model is tested on its own sequence only
+        errors = per_shape_errors(per_component, members)
+        assert rec_err_curve(per_histories[name]) == {
+            "epoch": [5], "test_rec_err": [pytest.approx(errors.loc[errors["sequence"] == name, "rec_err"].mean(), rel=1e-9)]}
+    with pytest.raises(ValueError, match="test_every must be >= 1"):
+        rec_err_callback(tested.joint, members, 0, 5)
 
 
 def test_fc_ae_learns_more_than_the_mean_training_shape():

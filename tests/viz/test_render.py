@@ -132,6 +132,21 @@ def test_loss_curve_figure_is_written(tmp_path):
     assert {line.get_label() for line in axes.lines} == {"train_loss", "train_loss/a", "train_loss/b"}
     per_sequence = loss_curve_figure({"horse": joint[:5], "camel": joint[:3]})
     assert {line.get_label() for line in per_sequence.axes[0].lines} >= {"horse", "camel"}
+    assert len(figure.axes) == 1  # no test error measured: no second axis
+
+
+def test_loss_curve_figure_draws_the_test_error_on_a_second_axis():
+    history = [{"train_loss": 1 / e} for e in range(1, 11)]
+    for epoch, error in ((5, 40.0), (10, 2.0)):
+        history[epoch - 1]["test_rec_err"] = error
+    figure = loss_curve_figure({"joint": history})
+    assert len(figure.axes) == 2
+    right = figure.axes[1]
+    (line,) = right.lines
+    np.testing.assert_array_equal(line.get_xdata(), [5, 10])
+    np.testing.assert_array_equal(line.get_ydata(), [40.0, 2.0])
+    assert right.get_yscale() == "log" and right.get_ylabel() == "test RecErr (eq. 8.1)"
+    assert "test RecErr (eq. 8.1)" in [text.get_text() for text in figure.axes[0].get_legend().get_texts()]
 
 
 def test_error_map_figure(sphere, tmp_path):

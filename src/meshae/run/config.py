@@ -51,7 +51,7 @@ CONF_DIR_ENV = "MESHAE_CONF_DIR"
 # only if it enters that stage's hash.
 _EVALUATION_ONLY = {"dataset": ("report_by", "report_columns", "shape_key", "real_data"),
                     "model": ("eval_batch_size",)}
-_COSMETIC = {"train": ("progress", "threads", "checkpoint_every")}
+_COSMETIC = {"train": ("progress", "threads", "checkpoint_every", "test_every")}
 STAGES = ("prepare", "train", "evaluate", "table")
 
 class ConfigError(ValueError):
@@ -197,7 +197,7 @@ def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
     * ``train``: dataset, model and the effective train settings (:func:`_effective_train`)
       without evaluation-only keys
       (``dataset.report_by/report_columns/shape_key``, ``model.eval_batch_size``) and without
-      cosmetics (``train.progress/threads/checkpoint_every``); for a ``model.closed_form`` model
+      cosmetics (``train.progress/threads/checkpoint_every/test_every``); for a ``model.closed_form`` model
       only ``train.device`` (and the seed unless ``seed_independent``). Also the checkpoint
       fingerprint.
     * ``evaluate``: the train hash plus the evaluation-only keys.

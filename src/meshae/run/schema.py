@@ -223,6 +223,7 @@ class TrainConfig:
     seed: int = 0
     device: str = "auto"  # auto | cpu | cuda
     checkpoint_every: int = 5
+    test_every: int = 0  # test RecErr in the history and MLflow every this many epochs (0: never)
     threads: int = 1
     progress: bool = True
 

@@ -68,14 +68,24 @@ def model_kwargs(cfg: DictConfig) -> dict[str, Any]:
     return kwargs
 
 
+# train settings of the run layer, not of the training loop
+_RUN_LAYER_TRAIN_KEYS = ("test_every",)
+
+
+def effective_train(resolved: Mapping[str, Any]) -> dict[str, Any]:
+    """``train`` with the model's own ``model.train`` on top (all keys, run-layer ones included)."""
+    unknown = sorted(set(resolved["model"].get("train") or {}) - set(resolved["train"]))
+    if unknown:
+        raise ConfigError(f"model.train sets {unknown}, which are not train settings ({sorted(resolved['train'])})")
+    return {**resolved["train"], **(resolved["model"].get("train") or {})}
+
+
 def train_settings(resolved: Mapping[str, Any]):
     """``TrainSettings`` of a resolved config: ``train`` with the model's own ``model.train`` on top."""
     from meshae.training import TrainSettings
 
-    unknown = sorted(set(resolved["model"].get("train") or {}) - set(resolved["train"]))
-    if unknown:
-        raise ConfigError(f"model.train sets {unknown}, which are not train settings ({sorted(resolved['train'])})")
-    return TrainSettings(**{**resolved["train"], **(resolved["model"].get("train") or {})})
+    merged = effective_train(resolved)
+    return TrainSettings(**{key: value for key, value in merged.items() if key not in _RUN_LAYER_TRAIN_KEYS})
 
 
 def make_tracker(cfg: DictConfig) -> Tracker:
@@ -273,7 +283,7 @@ def train_step(cfg: DictConfig) -> Path:
     """
     check_config(cfg)  # before the slow imports: a bad config fails at once
     from meshae.models import build_model
-    from meshae.studies.reconstruction import fit_models
+    from meshae.studies.reconstruction import fit_models, rec_err_curve
     from meshae.training import TrainingDivergedError
     from meshae.training.bundle import JOINT, save_model_bundle
 
@@ -306,6 +316,7 @@ def train_step(cfg: DictConfig) -> Path:
             members, build, settings, checkpoint_dir=resume_dir, fingerprint=fingerprint,
             # a joint model logs train_loss and train_loss/<connectivity>; per-connectivity ones train_loss/<seq>
             callbacks_for=lambda name: [tracker.epoch_logger(prefix="" if name == JOINT else name)],
+            test_every=int(effective_train(resolved)["test_every"]), test_batch_size=int(cfg.model.eval_batch_size),
         )
     except KeyboardInterrupt:
         tracker.end("KILLED")
@@ -339,6 +350,9 @@ def train_step(cfg: DictConfig) -> Path:
             "train_loss_history": {name: [epoch["train_loss"] for epoch in history] for name, history in histories.items()},
             "epoch_seconds_history": {name: [epoch.get("epoch_seconds") for epoch in history]
                                       for name, history in histories.items()}}
+    tested = {name: rec_err_curve(history) for name, history in histories.items()}
+    if any(tested.values()):  # train.test_every: the test curve, unscaled RecErr (eq. 8.1)
+        info["test_rec_err_history"] = {name: points for name, points in tested.items() if points}
     out = _write_json(run_dir / "run.json", info)
     shutil.rmtree(resume_dir, ignore_errors=True)
     log.info("trained %s on %s (seed %d) in %.1f s -> %s", cfg.model.name, cfg.dataset.name, cfg.train.seed, seconds, run_dir)

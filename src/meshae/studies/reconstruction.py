@@ -45,6 +45,8 @@ __all__ = [
     "collection_members",
     "as_members",
     "fit_models",
+    "rec_err_callback",
+    "rec_err_curve",
     "reconstruct",
     "reconstruct_irregular",
     "per_shape_errors",
@@ -166,6 +168,8 @@ def fit_models(
     checkpoint_dir: str | Path | None = None,
     fingerprint: str = "",
     callbacks_for: Callable[[str], Iterable[EpochCallback]] | None = None,
+    test_every: int = 0,
+    test_batch_size: int = 64,
 ) -> tuple[TrainedModels, dict[str, list[dict[str, float]]]]:
     """Train the model(s) of a collection on its training frames.
 
@@ -178,6 +182,11 @@ def fit_models(
         checkpoint_dir: resumable checkpoints ``<dir>/<sequence>.pt`` (``<dir>/joint.pt``).
         fingerprint: identifies the configuration; a checkpoint of another one is not resumed.
         callbacks_for: epoch callbacks per trained unit (the sequence name, or ``"joint"``).
+        test_every: every this many epochs (and after the last) the unit's test RecErr is added
+            to its history (:func:`rec_err_callback`), before ``callbacks_for``'s callbacks
+            run, so they log it too; 0: never. It reads the model only (no gradient, no RNG), so
+            the trained weights are the same with or without it.
+        test_batch_size: frames per forward pass of those evaluations.
 
     Returns:
         the trained models and ``{sequence name | "joint": per-epoch history}``.
@@ -197,25 +206,67 @@ def fit_models(
             model = probe if member is trained[0] else build(mesh)
             models[member.name], histories[member.name] = _train_one(
                 model, member.name, {member.name: _check_split(member, model.input_kind)}, members=[member],
-                settings=settings, checkpoint_dir=checkpoint_dir, fingerprint=fingerprint, callbacks_for=callbacks_for)
+                settings=settings, checkpoint_dir=checkpoint_dir, fingerprint=fingerprint, callbacks_for=callbacks_for,
+                test=(test_every, test_batch_size))
         return TrainedModels(per_sequence=models), histories
     frames = {m.name: _check_split(m, probe.input_kind) for m in trained}
     model, history = _train_one(probe, "joint", frames, members=members, settings=settings,
-                                checkpoint_dir=checkpoint_dir, fingerprint=fingerprint, callbacks_for=callbacks_for)
+                                checkpoint_dir=checkpoint_dir, fingerprint=fingerprint, callbacks_for=callbacks_for,
+                                test=(test_every, test_batch_size))
     return TrainedModels(joint=model), {"joint": history}
 
 
-def _train_one(model, unit: str, frames, members, settings, checkpoint_dir, fingerprint, callbacks_for):
+def _train_one(model, unit: str, frames, members, settings, checkpoint_dir, fingerprint, callbacks_for, test):
     for member in members:
         model.add_connectivity(member.connectivity(model.input_kind))
     checkpoint = None if checkpoint_dir is None else Path(checkpoint_dir) / f"{unit}.pt"
+    test_every, test_batch_size = test
+    callbacks = [rec_err_callback(model, members, test_every, settings.epochs, settings.device, test_batch_size)
+                 ] if test_every else []
+    callbacks += list(callbacks_for(unit)) if callbacks_for else []
     result = train_model(
         model, frames if not model.per_connectivity else next(iter(frames.values())), settings,
         checkpoint_path=checkpoint, fingerprint=f"{fingerprint}:{unit}",
-        callbacks=list(callbacks_for(unit)) if callbacks_for else (),
+        callbacks=callbacks,
         description=f"{type(model).__name__}[{unit}]",
     )
     return model, result.history
+
+
+def rec_err_callback(model: MeshAutoencoder, members: Sequence[CollectionMember], every: int, last_epoch: int,
+                        device: str = "auto", batch_size: int = 64) -> EpochCallback:
+    """An epoch callback adding the test error of ``model`` during training: after every
+    ``every``-th epoch and after ``last_epoch``, ``test_rec_err`` (mean RecErr, eq. (8.1), over
+    the test shapes of ``members``, as :func:`per_shape_errors` computes it for the evaluation)
+    and, for several members, ``test_rec_err/<sequence>``. The test curve beside the loss curve
+    shows how far a shortened run is from converged on the reported measure, not only on its
+    training loss. The model is left in training mode."""
+    if every < 1:
+        raise ValueError(f"test_every must be >= 1 for a test-error callback, got {every}")
+    models = TrainedModels(joint=model) if not model.per_connectivity else TrainedModels(
+        per_sequence={member.name: model for member in members})
+
+    def add_test_error(epoch: int, metrics: dict[str, float]) -> None:
+        if epoch % every and epoch != last_epoch:
+            return
+        per_shape = per_shape_errors(models, members, device=device, batch_size=batch_size)
+        model.train()
+        metrics["test_rec_err"] = float(per_shape["rec_err"].mean())
+        if per_shape["sequence"].nunique() > 1:
+            for sequence, errors in per_shape.groupby("sequence", sort=False)["rec_err"]:
+                metrics[f"test_rec_err/{sequence}"] = float(errors.mean())
+
+    return add_test_error
+
+
+def rec_err_curve(history: Sequence[Mapping[str, float]]) -> dict[str, list]:
+    """The test-error points of a training history, ``{"epoch": [...], "test_rec_err": [...],
+    "test_rec_err/<sequence>": [...]}`` (empty when none was measured)."""
+    rows = [(epoch, row) for epoch, row in enumerate(history, start=1) if "test_rec_err" in row]
+    if not rows:
+        return {}
+    keys = sorted({key for _, row in rows for key in row if key.startswith("test_rec_err")})
+    return {"epoch": [epoch for epoch, _ in rows], **{key: [row.get(key) for _, row in rows] for key in keys}}
 
 
 @torch.no_grad()

@@ -60,6 +60,10 @@ class TrainingDivergedError(RuntimeError):
 
 
 class EpochCallback(Protocol):
+    """Called after every epoch with the epoch's metrics. A callback may add entries to
+    ``metrics`` (e.g. a test error): the dict is the one kept in the history, so later callbacks,
+    the checkpoint and the returned history see them."""
+
     def __call__(self, epoch: int, metrics: dict[str, float]) -> None: ...
 
 

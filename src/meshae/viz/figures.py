@@ -101,9 +101,34 @@ def loss_curve_figure(histories: Mapping[str, Sequence[Mapping[str, float]]], ti
     axes.set_ylabel("training loss")
     axes.set_title(title)
     axes.grid(True, which="both", alpha=0.3)
-    if axes.get_legend_handles_labels()[0]:
-        axes.legend(fontsize="small")
+    handles, labels = axes.get_legend_handles_labels()
+    test_handles, test_labels = _test_error_curves(axes, histories, colors)
+    if handles or test_handles:
+        axes.legend(handles + test_handles, labels + test_labels, fontsize="small")
     return figure
+
+
+def _test_error_curves(axes, histories: Mapping[str, Sequence[Mapping[str, float]]], colors: Sequence[str]):
+    """The ``test_rec_err`` points of the histories (``train.test_every``) on a right-hand axis,
+    black squares joined by a dotted line per unit; the handles and labels for the legend."""
+    measured = {unit: [(epoch, row["test_rec_err"]) for epoch, row in enumerate(history, start=1)
+                       if "test_rec_err" in row] for unit, history in histories.items()}
+    measured = {unit: points for unit, points in measured.items() if points}
+    if not measured:
+        return [], []
+    right = axes.twinx()
+    lines = []
+    for index, (unit, points) in enumerate(measured.items()):
+        epochs, errors = np.array(points, dtype=np.float64).T
+        color = "black" if len(measured) == 1 else colors[list(histories).index(unit) % len(colors)]
+        lines += right.plot(epochs, errors, color=color, ls=":", marker="s", ms=4,
+                            label="test RecErr (eq. 8.1)" if len(measured) == 1 else f"{unit}: test RecErr")
+    values = np.concatenate([np.array(points)[:, 1] for points in measured.values()])
+    values = values[np.isfinite(values)]
+    if values.size and values.min() > 0 and values.max() > 10 * values.min():
+        right.set_yscale("log")
+    right.set_ylabel("test RecErr (eq. 8.1)")
+    return lines, [line.get_label() for line in lines]
 
 
 def _panel_size(vertex_sets: Sequence[np.ndarray], camera: Camera, width: int) -> tuple[int, int]:

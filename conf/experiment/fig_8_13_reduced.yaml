@@ -12,6 +12,9 @@ defaults:
 model:
   train:
     epochs: 6
+    # torch's default Adam, with which these runs were made (2026-12-21/22), before the CCLB-AE
+    # configs took the authors' beta2 = 0.99; kept so that the measured runs stay this table's.
+    betas: [0.9, 0.999]
 table:
   name: fig_8_13_reduced
   title: "Fig. 8.13 in a REDUCED setting: RecErr on the GALLOP horse against k2 (hr = k2 · F = 1,040; 6 of 100 epochs, 1 seed)"

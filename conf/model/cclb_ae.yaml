@@ -2,8 +2,10 @@
 # pooling into the k2-dimensional CCLB of the collection (eq. 5.15), unpooling to the template
 # (eq. 5.16), template xyz appended, DiffusionNet decoder -> xyz. GALLOP's setting: F = 40,
 # k2 = 26 (hr = 1,040), 933,291 parameters. k1 = k2 + 5 (Fig. 2.6; the authors' GALLOP config: 33).
-# Thesis / authors' optimizer (DISCO-AE): Adam lr 1e-3, x0.7 every 55 epochs, 150 epochs, one shape
-# per step; true maps within a sequence (supervised), unsupervised ones between connectivities.
+# Thesis / authors' optimizer (DISCO-AE's configs): Adam lr 1e-3 with betas (0.9, 0.99), x0.7 every
+# 55 epochs, 150 epochs, one shape per step; true maps within a sequence (supervised),
+# unsupervised ones between connectivities. (Until 2026-12-22 our runs used torch's default
+# beta2 = 0.999: model cclb_ae_torch_adam.)
 defaults:
   - cclb_ae_schema
   - _self_
@@ -36,3 +38,4 @@ train:
   lr_decay_every: 55
   epochs: 150
   batch_size: 1
+  betas: [0.9, 0.99]

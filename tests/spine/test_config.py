@@ -101,6 +101,8 @@ def test_stage_hashes_change_only_with_what_the_stage_depends_on():
     assert changed(["train.lr_decay_every=55"]) == set()  # lr_decay 1.0: a constant rate
     assert changed(["model.max_vertices=null"]) == set()
     assert changed(["train.lr_decay=0.7", "train.lr_decay_every=55"]) == {"train", "evaluate"}
+    assert changed(["train.betas=[0.9,0.999]"]) == set()  # torch's default Adam
+    assert changed(["train.betas=[0.9,0.99]"]) == {"train", "evaluate"}
     assert changed(["model.max_vertices=100"]) == {"train", "evaluate"}
 
 
@@ -228,3 +230,25 @@ def test_an_unreadable_cached_plan_is_composed_anew():
     for damaged in ("{\"runs\": [", "{\"runs\": [{\"table\": \"smoke\"}]}"):
         cache.write_text(damaged)
         assert run_plan("smoke", ["paths.results=/tmp/plan-c"]) == plan
+
+
+def test_cclb_ae_configs_train_with_the_authors_optimizer_and_dropout():
+    """The CCLB-AE's settings from the authors' DISCO-AE configs and §8.1: Adam (0.9, 0.99) for every
+    CCLB-AE, dropout with unsupervised maps only; the TrainSettings a run gets carry them."""
+    from meshae.run.config import to_plain
+    from meshae.run.steps import train_settings
+
+    def composed(model, *overrides):
+        return compose_config(["experiment=table_8_9", f"model={model}", *overrides])
+
+    for model in ("cclb_ae", "cclb_k2_26", "cclb_ae_syn", "global_pooling_supervised", "cclb_ae_unsupervised"):
+        assert train_settings(to_plain(composed(model))).betas == (0.9, 0.99), model
+    assert composed("cclb_ae").model.dropout == 0.0
+    assert composed("cclb_ae_unsupervised").model.dropout == composed("cclb_ae_no_rec_loss").model.dropout == 0.5
+    assert train_settings(to_plain(composed("cclb_ae_torch_adam"))).betas == (0.9, 0.999)
+    # a reduced experiment's own model.train (epochs, schedule) merges with the model's betas
+    reduced = compose_config(["experiment=cclb_schedule_reduced", "model=cclb_ae"])
+    settings = train_settings(to_plain(reduced))
+    assert (settings.epochs, settings.lr_decay_every, settings.betas) == (24, 9, (0.9, 0.99))
+    assert config_hash(reduced, "train") != config_hash(
+        compose_config(["experiment=cclb_schedule_reduced", "model=cclb_ae_torch_adam"]), "train")

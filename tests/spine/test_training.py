@@ -130,3 +130,16 @@ def test_step_learning_rate_decay_follows_the_epoch(monkeypatch):
     train_model(model, torch.randn(8, 20, 3), TrainSettings(epochs=5, batch_size=8, lr=1e-2, lr_decay=0.5,
                                                              lr_decay_every=2, progress=False, threads=1))
     assert used == pytest.approx([1e-2, 1e-2, 5e-3, 5e-3, 2.5e-3])  # one batch per epoch
+
+
+def test_adam_betas_reach_the_optimizer_and_change_the_training(tmp_path):
+    """train.betas (the CCLB-AE authors' Adam: beta2 = 0.99): the optimizer runs with them, and a
+    different beta2 gives different weights from the same seed."""
+    with pytest.raises(ValueError, match="train.betas must be two numbers"):
+        TrainSettings(betas=(0.9, 1.0))
+    default, authors = _model(), _model()
+    train_model(default, FRAMES, _settings(), checkpoint_path=tmp_path / "default.pt")
+    train_model(authors, FRAMES, _settings(betas=[0.9, 0.99]), checkpoint_path=tmp_path / "authors.pt")
+    assert load_checkpoint(tmp_path / "default.pt")["optimizer"]["param_groups"][0]["betas"] == (0.9, 0.999)
+    assert load_checkpoint(tmp_path / "authors.pt")["optimizer"]["param_groups"][0]["betas"] == (0.9, 0.99)
+    assert any(not torch.allclose(value, _weights(authors)[key]) for key, value in _weights(default).items())

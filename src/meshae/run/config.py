@@ -223,6 +223,8 @@ def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
             plain["model"].pop("loss", None)
         if plain["model"].get("patch_scale") == 1.0:  # CoSMA's unscaled patches (the thesis's input)
             plain["model"].pop("patch_scale", None)
+        if [float(beta) for beta in plain["train"].get("betas", (0.9, 0.999))] == [0.9, 0.999]:
+            plain["train"].pop("betas", None)  # torch's default
         if plain["train"].get("lr_decay", 1.0) == 1.0 or not plain["train"].get("lr_decay_every", 0):
             plain["train"].pop("lr_decay", None)  # a constant learning rate
             plain["train"].pop("lr_decay_every", None)

@@ -220,6 +220,7 @@ class TrainConfig:
     lr_decay: float = 1.0  # step decay: lr * lr_decay ** ((epoch - 1) // lr_decay_every)
     lr_decay_every: int = 0  # 0: constant learning rate
     weight_decay: float = 0.0
+    betas: List[float] = field(default_factory=lambda: [0.9, 0.999])  # Adam's (beta1, beta2)
     seed: int = 0
     device: str = "auto"  # auto | cpu | cuda
     checkpoint_every: int = 5

@@ -34,6 +34,7 @@ MODEL_LABELS = {
     "cosma_spatial": "Spatial CoSMA", "cosma_spectral": "Spectral CoSMA", "coma_syn": "CoMA",
     "cosma_spectral_scaled": "Spectral CoSMA, unit-RMS patches (ours)", "cclb_ae_syn": "CCLB-AE", "cclb_ae_unsupervised": "unsupervised CCLB-AE", "global_pooling": "global pooling",
     "cclb_ae_template_ops": "CCLB-AE (template operators)", "cclb_ae_beams": "CCLB-AE",
+    "cclb_ae_torch_adam": "CCLB-AE, torch's Adam (beta2 = 0.999)",
     "cclb_ae_no_rec_loss": "CCLB-AE w/o reconstruction loss", "global_pooling_supervised": "w/o spectral pooling",
     **{f"cclb_k2_{k2}": f"CCLB-AE k2 = {k2}, F = {1040 // k2}" for k2 in (1, 5, 10, 20, 26, 40, 52, 65)},
     **{f"cosma_{kind}_{variant}": f"{kind.capitalize()} CoSMA {label}" for kind in ("spatial", "spectral")

@@ -80,6 +80,8 @@ class TrainSettings:
             epochs on GALLOP); 1 or ``lr_decay_every = 0``: constant.
         lr_decay_every: epochs between decays (0 = never).
         weight_decay: Adam weight decay.
+        betas: Adam's ``(beta1, beta2)``; torch's default (0.9, 0.999), the CCLB-AE authors'
+            (0.9, 0.99) (DISCO-AE's GALLOP config: ``b1``, ``b2``).
         seed: seeds initialization, batch order and dropout.
         device: ``"auto"``, ``"cpu"`` or ``"cuda"`` (also ``"cuda:1"``).
         checkpoint_every: write a resumable checkpoint every this many epochs (0 = only at the end).
@@ -94,6 +96,7 @@ class TrainSettings:
     lr_decay: float = 1.0
     lr_decay_every: int = 0
     weight_decay: float = 0.0
+    betas: tuple[float, float] = (0.9, 0.999)
     seed: int = 0
     device: str = "auto"
     checkpoint_every: int = 5
@@ -109,6 +112,9 @@ class TrainSettings:
             raise ValueError(f"train.lr must be positive, got {self.lr}")
         if self.checkpoint_every < 0:
             raise ValueError(f"train.checkpoint_every must be >= 0, got {self.checkpoint_every}")
+        self.betas = tuple(float(beta) for beta in self.betas)
+        if len(self.betas) != 2 or not all(0 <= beta < 1 for beta in self.betas):
+            raise ValueError(f"train.betas must be two numbers in [0, 1), got {list(self.betas)}")
         if not 0 < self.lr_decay <= 1 or self.lr_decay_every < 0:
             raise ValueError(f"train.lr_decay must lie in (0, 1] and train.lr_decay_every be >= 0, "
                              f"got {self.lr_decay}, {self.lr_decay_every}")
@@ -324,8 +330,8 @@ def train_model(
 
     model.setup(data)
     # the fused kernel is several times faster than the per-tensor loop on CPU as on CUDA
-    optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr, weight_decay=settings.weight_decay,
-                                 fused=device.type in ("cpu", "cuda"))
+    optimizer = torch.optim.Adam(model.parameters(), lr=settings.lr, betas=settings.betas,
+                                 weight_decay=settings.weight_decay, fused=device.type in ("cpu", "cuda"))
     result = TrainResult(device=str(device))
     start_epoch = _resume(model, optimizer, result, checkpoint_path, fingerprint, device, description)
 

@@ -22,6 +22,7 @@ Steps, each a plain function the run layer calls:
 
 from __future__ import annotations
 
+import logging
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Callable, Iterable, Mapping, Sequence
@@ -54,6 +55,7 @@ __all__ = [
 ]
 
 NORMALIZATION_MODES = ("sequence", "shape", "none")
+log = logging.getLogger(__name__)
 
 
 def normalize_sequences(
@@ -255,6 +257,9 @@ def rec_err_callback(model: MeshAutoencoder, members: Sequence[CollectionMember]
         if per_shape["sequence"].nunique() > 1:
             for sequence, errors in per_shape.groupby("sequence", sort=False)["rec_err"]:
                 metrics[f"test_rec_err/{sequence}"] = float(errors.mean())
+        log.info("epoch %d: test RecErr %s", epoch, ", ".join(
+            f"{key.removeprefix('test_rec_err').lstrip('/') or 'all'} {value:.4g}"
+            for key, value in metrics.items() if key.startswith("test_rec_err")))
 
     return add_test_error
 

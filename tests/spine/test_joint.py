@@ -238,8 +238,8 @@ def test_test_error_curve_matches_the_evaluation_and_leaves_the_training_unchang
     assert rec_err_curve(resumed["joint"])["test_rec_err"] == pytest.approx(curve["test_rec_err"], rel=1e-9)
     per_component, per_histories = fit_models(members, lambda s: build_model("fc_ae", s.n_vertices, 3, hidden=[16]),
                                               settings, test_every=5)
+    errors = per_shape_errors(per_component, members)
     for name in COMPONENTS:  # a per-connectivity model is tested on its own sequence only
-        errors = per_shape_errors(per_component, members)
         assert rec_err_curve(per_histories[name]) == {
             "epoch": [5], "test_rec_err": [pytest.approx(errors.loc[errors["sequence"] == name, "rec_err"].mean(), rel=1e-9)]}
     with pytest.raises(ValueError, match="test_every must be >= 1"):

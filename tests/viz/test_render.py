@@ -137,9 +137,7 @@ def test_loss_curve_figure_is_written(tmp_path):
 
 def test_loss_curve_figure_draws_the_test_error_on_a_second_axis():
     history = [{"train_loss": 1 / e} for e in range(1, 11)]
-    for epoch, error in ((5, 40.0), (10, 2.0)):
-        history[epoch - 1]["test_rec_err"] = error
-    figure = loss_curve_figure({"joint": history})
+    figure = loss_curve_figure({"joint": history}, test_curves={"joint": {"epoch": [5, 10], "test_rec_err": [40.0, 2.0]}})
     assert len(figure.axes) == 2
     right = figure.axes[1]
     (line,) = right.lines

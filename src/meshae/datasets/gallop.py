@@ -255,7 +255,6 @@ def load_gallop_reference_pose(root: str | Path, animal: str, faces: np.ndarray)
     return mesh.vertices
 
 
-
 def load_gallop_authors_reference_template(
     root: str | Path, semiregular: MeshSequence, faces: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -332,7 +332,9 @@ def train_step(cfg: DictConfig) -> Path:
     final["train_seconds"] = seconds
     final["parameters"] = models.n_parameters  # a joint model counted once
     tracker.log_metrics(final, step=settings.epochs)
-    loss_curve = _write_figure(run_dir / "figures" / "loss_curve.png", lambda: _loss_curve(cfg, histories))
+    tested = {name: rec_err_curve(history) for name, history in histories.items()}  # train.test_every
+    tested = {name: points for name, points in tested.items() if points}
+    loss_curve = _write_figure(run_dir / "figures" / "loss_curve.png", lambda: _loss_curve(cfg, histories, tested))
     if loss_curve is not None:
         tracker.log_artifact(loss_curve, "figures")
     if cfg.tracking.log_checkpoint:
@@ -350,9 +352,8 @@ def train_step(cfg: DictConfig) -> Path:
             "train_loss_history": {name: [epoch["train_loss"] for epoch in history] for name, history in histories.items()},
             "epoch_seconds_history": {name: [epoch.get("epoch_seconds") for epoch in history]
                                       for name, history in histories.items()}}
-    tested = {name: rec_err_curve(history) for name, history in histories.items()}
-    if any(tested.values()):  # train.test_every: the test curve, unscaled RecErr (eq. 8.1)
-        info["test_rec_err_history"] = {name: points for name, points in tested.items() if points}
+    if tested:  # the test curve, unscaled RecErr (eq. 8.1)
+        info["test_rec_err_history"] = tested
     out = _write_json(run_dir / "run.json", info)
     shutil.rmtree(resume_dir, ignore_errors=True)
     log.info("trained %s on %s (seed %d) in %.1f s -> %s", cfg.model.name, cfg.dataset.name, cfg.train.seed, seconds, run_dir)
@@ -513,10 +514,11 @@ def _table_bars(cfg: DictConfig, frame):
     return table_bar_figure(frame, title=cfg.table.title, value_label=f"RecErr (eq. 8.1){scale}")
 
 
-def _loss_curve(cfg: DictConfig, histories: Mapping[str, Sequence[Mapping[str, float]]]):
+def _loss_curve(cfg: DictConfig, histories: Mapping[str, Sequence[Mapping[str, float]]], test_curves=None):
     from meshae.viz.figures import loss_curve_figure
 
-    return loss_curve_figure(histories, title=f"{cfg.model.name} on {cfg.dataset.name}, seed {cfg.train.seed}")
+    return loss_curve_figure(histories, title=f"{cfg.model.name} on {cfg.dataset.name}, seed {cfg.train.seed}",
+                             test_curves=test_curves)
 
 
 def _joint_embedding_figure(cfg: DictConfig, model, members, out_dir: Path, device: str) -> Path | None:

@@ -209,20 +209,20 @@ def fit_models(
             models[member.name], histories[member.name] = _train_one(
                 model, member.name, {member.name: _check_split(member, model.input_kind)}, members=[member],
                 settings=settings, checkpoint_dir=checkpoint_dir, fingerprint=fingerprint, callbacks_for=callbacks_for,
-                test=(test_every, test_batch_size))
+                test_every=test_every, test_batch_size=test_batch_size)
         return TrainedModels(per_sequence=models), histories
     frames = {m.name: _check_split(m, probe.input_kind) for m in trained}
     model, history = _train_one(probe, "joint", frames, members=members, settings=settings,
                                 checkpoint_dir=checkpoint_dir, fingerprint=fingerprint, callbacks_for=callbacks_for,
-                                test=(test_every, test_batch_size))
+                                test_every=test_every, test_batch_size=test_batch_size)
     return TrainedModels(joint=model), {"joint": history}
 
 
-def _train_one(model, unit: str, frames, members, settings, checkpoint_dir, fingerprint, callbacks_for, test):
+def _train_one(model, unit: str, frames, members, settings, checkpoint_dir, fingerprint, callbacks_for,
+               test_every: int, test_batch_size: int):
     for member in members:
         model.add_connectivity(member.connectivity(model.input_kind))
     checkpoint = None if checkpoint_dir is None else Path(checkpoint_dir) / f"{unit}.pt"
-    test_every, test_batch_size = test
     callbacks = [rec_err_callback(model, members, test_every, settings.epochs, settings.device, test_batch_size)
                  ] if test_every else []
     callbacks += list(callbacks_for(unit)) if callbacks_for else []
@@ -236,7 +236,7 @@ def _train_one(model, unit: str, frames, members, settings, checkpoint_dir, fing
 
 
 def rec_err_callback(model: MeshAutoencoder, members: Sequence[CollectionMember], every: int, last_epoch: int,
-                        device: str = "auto", batch_size: int = 64) -> EpochCallback:
+                     device: str = "auto", batch_size: int = 64) -> EpochCallback:
     """An epoch callback adding the test error of ``model`` during training: after every
     ``every``-th epoch and after ``last_epoch``, ``test_rec_err`` (mean RecErr, eq. (8.1), over
     the test shapes of ``members``, as :func:`per_shape_errors` computes it for the evaluation)

@@ -59,11 +59,15 @@ class MeshPanel:
 
 
 def loss_curve_figure(histories: Mapping[str, Sequence[Mapping[str, float]]], title: str = "training loss",
-                      log_scale: bool | None = None) -> Figure:
+                      log_scale: bool | None = None,
+                      test_curves: Mapping[str, Mapping[str, Sequence[float]]] | None = None) -> Figure:
     """Training loss against epoch, one line per unit (``{unit: history}``; the unit name is the
     sequence or ``"joint"``), and thin dashed lines for the per-key terms ``train_loss/<key>``
     of a unit trained on several connectivities. A one-epoch history (a closed-form fit) is a
-    marker. ``log_scale`` (default: when every loss is positive and they span over a decade)."""
+    marker. ``log_scale`` (default: when every loss is positive and they span over a decade).
+    ``test_curves``: ``{unit: {"epoch": [...], "test_rec_err": [...]}}`` (what
+    :func:`meshae.studies.reconstruction.rec_err_curve` extracts, ``train.test_every``), drawn on a
+    right-hand axis."""
     figure = Figure(figsize=(6.4, 4.0), dpi=100, layout="constrained")
     axes = figure.subplots()
     colors = [f"C{i}" for i in range(10)]
@@ -102,28 +106,26 @@ def loss_curve_figure(histories: Mapping[str, Sequence[Mapping[str, float]]], ti
     axes.set_title(title)
     axes.grid(True, which="both", alpha=0.3)
     handles, labels = axes.get_legend_handles_labels()
-    test_handles, test_labels = _test_error_curves(axes, histories, colors)
+    test_handles, test_labels = _test_error_curves(axes, test_curves or {}, list(histories), colors)
     if handles or test_handles:
         axes.legend(handles + test_handles, labels + test_labels, fontsize="small")
     return figure
 
 
-def _test_error_curves(axes, histories: Mapping[str, Sequence[Mapping[str, float]]], colors: Sequence[str]):
-    """The ``test_rec_err`` points of the histories (``train.test_every``) on a right-hand axis,
-    black squares joined by a dotted line per unit; the handles and labels for the legend."""
-    measured = {unit: [(epoch, row["test_rec_err"]) for epoch, row in enumerate(history, start=1)
-                       if "test_rec_err" in row] for unit, history in histories.items()}
-    measured = {unit: points for unit, points in measured.items() if points}
+def _test_error_curves(axes, test_curves: Mapping[str, Mapping[str, Sequence[float]]], units: Sequence[str],
+                       colors: Sequence[str]):
+    """The test RecErr points on a right-hand axis, black squares joined by a dotted line (one
+    unit) or in the unit's colour; the handles and labels for the legend."""
+    measured = {unit: curve for unit, curve in test_curves.items() if curve and len(curve["epoch"])}
     if not measured:
         return [], []
     right = axes.twinx()
     lines = []
-    for index, (unit, points) in enumerate(measured.items()):
-        epochs, errors = np.array(points, dtype=np.float64).T
-        color = "black" if len(measured) == 1 else colors[list(histories).index(unit) % len(colors)]
-        lines += right.plot(epochs, errors, color=color, ls=":", marker="s", ms=4,
+    for unit, curve in measured.items():
+        color = "black" if len(measured) == 1 else colors[units.index(unit) % len(colors)]
+        lines += right.plot(curve["epoch"], curve["test_rec_err"], color=color, ls=":", marker="s", ms=4,
                             label="test RecErr (eq. 8.1)" if len(measured) == 1 else f"{unit}: test RecErr")
-    values = np.concatenate([np.array(points)[:, 1] for points in measured.values()])
+    values = np.concatenate([np.asarray(curve["test_rec_err"], dtype=np.float64) for curve in measured.values()])
     values = values[np.isfinite(values)]
     if values.size and values.min() > 0 and values.max() > 10 * values.min():
         right.set_yscale("log")

@@ -1,6 +1,6 @@
-"""The CCLB-AE's distance-matrix loss L2 (§5.3.4) forward + backward: ours (block-wise,
-``meshae.nn.losses``) beside the direct ``torch.cdist`` form, each in a fresh process so its peak
-memory is its own. Prints; not a test.
+"""The CCLB-AE's distance-matrix loss L2 (§5.3.4) forward + backward: ours (``meshae.nn.losses``:
+the compiled pair kernel, the CPU default, and the block-wise torch form, used on CUDA) beside the
+direct ``torch.cdist`` form, each in a fresh process so its peak memory is its own. Prints; not a test.
 
     .venv/bin/python benchmarks/bench_distance_matrix_loss.py --n 8431 20000
 """
@@ -25,7 +25,9 @@ def _measure(variant: str, n: int, threads: int, repeats: int) -> dict:
     from meshae.nn.losses import pairwise_distance_loss
 
     torch.set_num_threads(threads)
-    loss_fn = pairwise_distance_loss if variant == "ours" else _cdist_form
+    variants = {"kernel": lambda t, r: pairwise_distance_loss(t, r, use_kernel=True),
+                "blocks": lambda t, r: pairwise_distance_loss(t, r, use_kernel=False), "cdist": _cdist_form}
+    loss_fn = variants[variant]
     generator = torch.Generator().manual_seed(0)
     target = torch.randn(1, n, 3, generator=generator)
     reconstruction = (target + 0.01 * torch.randn(1, n, 3, generator=generator)).requires_grad_()
@@ -51,14 +53,14 @@ def main() -> None:
         return
     for n in args.n:
         row = {}
-        for variant in ("cdist", "ours"):
+        for variant in ("cdist", "blocks", "kernel"):
             output = subprocess.run([sys.executable, __file__, "--child", variant, str(n), "--threads",
                                      str(args.threads), "--repeats", str(args.repeats)],
                                     capture_output=True, text=True, check=True).stdout
             row[variant] = json.loads(output.strip().splitlines()[-1])
-        print(f"n = {n:6d}: cdist form {row['cdist']['seconds']:.2f} s, peak RSS {row['cdist']['peak_gib']:.2f} GiB | "
-              f"ours {row['ours']['seconds']:.2f} s, peak RSS {row['ours']['peak_gib']:.2f} GiB | "
-              f"losses {row['cdist']['loss']:.6e} / {row['ours']['loss']:.6e}")
+        cells = " | ".join(f"{name} {row[name]['seconds']:.2f} s, peak RSS {row[name]['peak_gib']:.2f} GiB" for name in row)
+        losses = " / ".join(f"{row[name]['loss']:.6e}" for name in row)
+        print(f"n = {n:6d}: {cells} | losses {losses}")
 
 
 if __name__ == "__main__":

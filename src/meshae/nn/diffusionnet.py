@@ -32,8 +32,6 @@ building it (a chain of ``addmm``).
 from __future__ import annotations
 
 import functools
-import os
-from concurrent.futures import ThreadPoolExecutor
 from typing import Callable, Sequence
 
 import torch
@@ -41,6 +39,7 @@ from torch import nn
 from torch.nn import functional as F
 
 from meshae.geometry.diffusion_operators import TorchDiffusionOperators
+from meshae.utils.row_blocks import run_row_blocks
 
 __all__ = [
     "LearnedTimeDiffusion",
@@ -68,8 +67,7 @@ def _kernels():
         use_repository_numba_cache()
         import numba
 
-        # no numba.prange: numba's OpenMP layer resets torch's thread count (they share libgomp);
-        # row blocks run in Python threads instead (the kernels release the GIL)
+        # no numba.prange: row blocks run in Python threads (meshae.utils.row_blocks)
         jit = numba.njit(fastmath=True, cache=True, nogil=True)
 
         @jit
@@ -101,16 +99,7 @@ def _kernels():
     return _KERNELS
 
 
-_POOL: tuple[int, ThreadPoolExecutor] | None = None
 MIN_ROWS_PER_THREAD = 2048
-
-
-def _pool() -> ThreadPoolExecutor:
-    """A thread pool for the kernels' row blocks (a new one after a fork)."""
-    global _POOL
-    if _POOL is None or _POOL[0] != os.getpid():
-        _POOL = (os.getpid(), ThreadPoolExecutor(max_workers=max(1, (os.cpu_count() or 2) - 1)))
-    return _POOL[1]
 
 
 def _run_kernel(kernel_index: int, matrix_x: torch.Tensor, matrix_y: torch.Tensor, source, out):
@@ -120,13 +109,7 @@ def _run_kernel(kernel_index: int, matrix_x: torch.Tensor, matrix_y: torch.Tenso
         matrix_x.crow_indices().numpy(), matrix_x.col_indices().numpy(),
         matrix_x.values().numpy(), matrix_y.values().numpy(), source.numpy(), out.numpy(),
     )
-    rows = out.shape[0]
-    blocks = max(1, min(torch.get_num_threads(), rows // MIN_ROWS_PER_THREAD))
-    bounds = [rows * b // blocks for b in range(blocks + 1)]
-    others = [_pool().submit(kernel, *arrays, start, stop) for start, stop in zip(bounds[1:-1], bounds[2:])]
-    kernel(*arrays, bounds[0], bounds[1])
-    for future in others:
-        future.result()
+    run_row_blocks(kernel, arrays, out.shape[0], MIN_ROWS_PER_THREAD)
     return out
 
 

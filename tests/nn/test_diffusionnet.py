@@ -78,9 +78,26 @@ def test_block_structure_and_options():
     assert plain.blocks[0].gradient_features is None
     assert plain.blocks[0].mlp[0].in_features == 16
     mlp = MiniMLP([4, 6, 2], dropout=True)
-    assert [type(m).__name__ for m in mlp] == ["Linear", "ReLU", "Dropout", "Linear"]
+    assert [type(m).__name__ for m in mlp] == ["Linear", "ReLU", "UniformDropout", "Linear"]
+    assert mlp[2].p == 0.5
     with pytest.raises(ValueError, match="dropout"):
         MiniMLP([4, 2], dropout=1.5)
+
+
+def test_uniform_dropout_drops_a_fraction_p_keeps_the_mean_and_is_the_identity_in_evaluation():
+    from meshae.nn.diffusionnet import UniformDropout
+
+    torch.manual_seed(0)
+    dropout = UniformDropout(0.3).train()
+    x = torch.ones(400, 500, requires_grad=True)
+    y = dropout(x)
+    kept = y != 0
+    assert abs(kept.float().mean().item() - 0.7) < 0.005  # 200,000 draws: std 0.001
+    assert torch.allclose(y[kept], torch.full_like(y[kept], 1 / 0.7))
+    assert abs(y.mean().item() - 1.0) < 0.01
+    y.sum().backward()
+    assert torch.equal(x.grad, y.detach())  # d(x * mask)/dx = mask
+    assert dropout.eval()(x) is x
 
 
 # ----------------------------------------------------------------------------- operators

@@ -42,6 +42,7 @@ from meshae.geometry.diffusion_operators import TorchDiffusionOperators
 from meshae.utils.row_blocks import run_row_blocks
 
 __all__ = [
+    "UniformDropout",
     "LearnedTimeDiffusion",
     "SpatialGradientFeatures",
     "MiniMLP",
@@ -257,6 +258,19 @@ class SpatialGradientFeatures(nn.Module):
         return features.view(n, batch, channels)
 
 
+class UniformDropout(nn.Dropout):
+    """``nn.Dropout`` with its mask drawn as ``uniform >= p``: the same distribution, but torch's
+    vectorized uniform generator makes the mask ~2x faster on a CPU than the per-element
+    ``bernoulli_`` of ``F.dropout`` — which took an eighth of an unsupervised CCLB-AE step (16 masks
+    of ``n × 128`` per step, ``benchmarks/bench_dropout.py``)."""
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        if not self.training or self.p == 0.0:
+            return x
+        mask = torch.rand_like(x).ge_(self.p).mul_(1.0 / (1.0 - self.p))
+        return x.mul_(mask) if self.inplace else x * mask
+
+
 class MiniMLP(nn.Sequential):
     """Linear layers of ``sizes`` with ``activation`` between them (none after the last) and
     optional dropout before every layer but the first ([SACO22], "pointwise perceptrons").
@@ -279,7 +293,7 @@ class MiniMLP(nn.Sequential):
         for index, (size_in, size_out) in enumerate(zip(sizes[:-1], sizes[1:])):
             if index > 0:
                 if probability > 0:
-                    layers.append(nn.Dropout(probability))
+                    layers.append(UniformDropout(probability))
             layers.append(nn.Linear(size_in, size_out))
             if index < len(sizes) - 2:
                 layers.append(activation())

@@ -8,14 +8,12 @@ Reads ``<run dir>/resume/joint.pt`` (joint models; written every ``train.checkpo
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import torch
 
 from meshae.models import build_model
-from meshae.run.config import run_config, run_dir_of
-from meshae.run.config import to_plain
+from meshae.run.config import run_argument_parser, run_config, run_dir_of, to_plain
 from meshae.run.steps import load_members, model_kwargs, train_settings
 from meshae.studies.reconstruction import per_shape_errors
 from meshae.training import load_checkpoint
@@ -23,11 +21,7 @@ from meshae.training.bundle import TrainedModels
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--table", required=True)
-    parser.add_argument("--model", required=True)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--results", default="results")
+    parser = run_argument_parser(__doc__)
     args = parser.parse_args()
     torch.set_num_threads(1)
     cfg = run_config(args.table, args.model, args.seed, args.results)

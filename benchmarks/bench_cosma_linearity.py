@@ -11,13 +11,12 @@ linear to first order near 0, and thesis-scale patch inputs keep its pre-activat
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import numpy as np
 import torch
 
-from meshae.run.config import run_config, run_dir_of
+from meshae.run.config import run_argument_parser, run_config, run_dir_of
 from meshae.run.steps import load_members
 from meshae.studies.reconstruction import reconstruct_model_mesh
 from meshae.training.bundle import load_model_bundle
@@ -51,11 +50,7 @@ def activation_rms(model, members) -> float:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--table", required=True)
-    parser.add_argument("--model", required=True)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--results", default="results")
+    parser = run_argument_parser(__doc__)
     args = parser.parse_args()
     torch.set_num_threads(2)
     cfg = run_config(args.table, args.model, args.seed, args.results)

@@ -9,23 +9,18 @@ Reads ``<run dir>/model.pt``; the test column is what the evaluate step reports.
 
 from __future__ import annotations
 
-import argparse
 from pathlib import Path
 
 import torch
 
-from meshae.run.config import run_config, run_dir_of
+from meshae.run.config import run_argument_parser, run_config, run_dir_of
 from meshae.run.steps import load_members
 from meshae.studies.reconstruction import per_shape_errors
 from meshae.training.bundle import load_model_bundle
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--table", required=True)
-    parser.add_argument("--model", required=True)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--results", default="results")
+    parser = run_argument_parser(__doc__)
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)

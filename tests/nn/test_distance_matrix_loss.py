@@ -16,17 +16,21 @@ def _pair(seed=0, batch=2, n=40):
     return target.requires_grad_(), reconstruction.requires_grad_()
 
 
-def test_blockwise_loss_and_gradients_equal_the_cdist_form(monkeypatch):
-    monkeypatch.setattr(losses, "BLOCK_ELEMENTS", 7 * 40)  # 6 blocks of 7 rows and one of 5
-    assert len(losses._blocks(40)) == 6
-    target, reconstruction = _pair()
-    ours = pairwise_distance_loss(target, reconstruction, use_kernel=False)
+def _assert_equals_the_cdist_form(target, reconstruction, use_kernel):
+    ours = pairwise_distance_loss(target, reconstruction, use_kernel=use_kernel)
     ours_grads = torch.autograd.grad(ours, (target, reconstruction))
     reference = _reference(target, reconstruction)
     reference_grads = torch.autograd.grad(reference, (target, reconstruction))
     torch.testing.assert_close(ours, reference, rtol=1e-10, atol=1e-14)
     for mine, theirs in zip(ours_grads, reference_grads):
         torch.testing.assert_close(mine, theirs, rtol=1e-8, atol=1e-12)
+
+
+def test_blockwise_loss_and_gradients_equal_the_cdist_form(monkeypatch):
+    monkeypatch.setattr(losses, "BLOCK_ELEMENTS", 7 * 40)  # 6 blocks of 7 rows and one of 5
+    assert len(losses._blocks(40)) == 6
+    target, reconstruction = _pair()
+    _assert_equals_the_cdist_form(target, reconstruction, use_kernel=False)
 
 
 def test_blockwise_loss_passes_gradcheck(monkeypatch):
@@ -55,13 +59,7 @@ def test_mismatched_shapes_are_rejected():
 def test_pair_kernel_loss_and_gradients_equal_the_cdist_form():
     target, reconstruction = _pair(seed=3, n=200)
     reconstruction.data[:, 7] = reconstruction.data[:, 3]  # a pair at distance 0 in the reconstruction
-    ours = pairwise_distance_loss(target, reconstruction, use_kernel=True)
-    ours_grads = torch.autograd.grad(ours, (target, reconstruction))
-    reference = _reference(target, reconstruction)
-    reference_grads = torch.autograd.grad(reference, (target, reconstruction))
-    torch.testing.assert_close(ours, reference, rtol=1e-10, atol=1e-14)
-    for mine, theirs in zip(ours_grads, reference_grads):
-        torch.testing.assert_close(mine, theirs, rtol=1e-8, atol=1e-12)
+    _assert_equals_the_cdist_form(target, reconstruction, use_kernel=True)
 
 
 def test_pair_kernel_passes_gradcheck_and_is_the_default_on_a_cpu():

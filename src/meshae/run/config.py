@@ -12,6 +12,7 @@
 
 from __future__ import annotations
 
+import argparse
 import copy
 import dataclasses
 import functools
@@ -28,6 +29,7 @@ from meshae.paths import project_root
 from meshae.run.schema import register_schemas
 
 __all__ = [
+    "run_argument_parser",
     "ConfigError",
     "config_dir",
     "compose_config",
@@ -502,6 +504,17 @@ def _compose_run_plan(experiment: str, overrides: Sequence[str]) -> list[RunSpec
                 specs.append(own)
                 specs += [_cross_spec(own, cfg, test_cfg, needs_sr) for test_cfg in test_cfgs]
     return specs
+
+
+def run_argument_parser(doc: str) -> argparse.ArgumentParser:
+    """The command line of a diagnostic that loads one run of a plan: ``--table --model --seed
+    --results``, the arguments of :func:`run_config` (the description: ``doc``'s first line)."""
+    parser = argparse.ArgumentParser(description=doc.splitlines()[0])
+    parser.add_argument("--table", required=True, help="the experiment whose plan holds the run")
+    parser.add_argument("--model", required=True)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--results", default="results")
+    return parser
 
 
 def run_config(experiment: str, model: str, seed: int = 0, results: str = "results") -> DictConfig:

@@ -205,6 +205,7 @@ def test_table_bar_figure_draws_ours_and_the_thesis_where_they_exist():
     assert heights == [0.0691, 0.204, 1.5, 3.7, 5.47, 243.0]  # 4 ours + 2 thesis, none for "–" / "not run"
     assert [t.get_text() for t in axis.get_xticklabels()] == ["horse", "camel"]
     assert axis.get_yscale() == "log"
+    assert axis.get_ylim()[0] == pytest.approx(0.001)  # a decade below the decade of the smallest bar (0.0691)
     figure.canvas.draw()
     renderer = figure.canvas.get_renderer()
     legend, canvas = figure.legends[0].get_window_extent(renderer), figure.bbox

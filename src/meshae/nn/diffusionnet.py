@@ -260,9 +260,10 @@ class SpatialGradientFeatures(nn.Module):
 
 class UniformDropout(nn.Dropout):
     """``nn.Dropout`` with its mask drawn as ``uniform >= p``: the same distribution, but torch's
-    vectorized uniform generator makes the mask ~2x faster on a CPU than the per-element
-    ``bernoulli_`` of ``F.dropout`` — which took an eighth of an unsupervised CCLB-AE step (16 masks
-    of ``n × 128`` per step, ``benchmarks/bench_dropout.py``)."""
+    vectorized uniform generator makes forward + backward ~3x faster on a CPU than ``F.dropout``'s
+    per-element ``bernoulli_`` mask (5.1 against 16.0 ms on 8,431 × 128 features, 2 threads,
+    ``benchmarks/bench_dropout.py``), which had taken an eighth of an unsupervised CCLB-AE step
+    (16 masks of ``n × 128`` per step)."""
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         if not self.training or self.p == 0.0:

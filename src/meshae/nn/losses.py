@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import torch
 
 from meshae.utils.row_blocks import run_row_blocks
@@ -194,7 +195,7 @@ class _PairKernelLoss(torch.autograd.Function):
         total = 0.0
         for b in range(batch):
             t, r = target[b].detach().contiguous().numpy(), reconstruction[b].detach().contiguous().numpy()
-            row_loss = torch.empty(n, dtype=torch.float64).numpy()
+            row_loss = np.empty(n)
             run_row_blocks(kernel, (t, r, grad_t[b].numpy(), grad_r[b].numpy(), row_loss), n, MIN_KERNEL_ROWS)
             total += math.fsum(row_loss)
         scale = 4.0 / (batch * n * n)

@@ -342,6 +342,7 @@ def table_bar_figure(frame: pd.DataFrame, title: str = "", value_label: str = "R
                                          4.2 + 0.18 * legend_rows), layout="constrained")
     width = 0.8 / max(1, len(models))
     colors = plt.get_cmap("tab10")
+    drawn: list[float] = []
     for m, model in enumerate(models):
         for c, column in enumerate(columns):
             x = c + (m - (len(models) - 1) / 2) * width
@@ -350,10 +351,14 @@ def table_bar_figure(frame: pd.DataFrame, title: str = "", value_label: str = "R
             if np.isfinite(ours) and ours > 0:
                 axis.bar(x - width / 4, ours, width / 2, color=colors(m % 10),
                          yerr=None if not np.isfinite(spread) else spread, capsize=2)
+                drawn.append(ours)
             if np.isfinite(thesis) and thesis > 0:
                 axis.bar(x + width / 4, thesis, width / 2, color="white", edgecolor=colors(m % 10), hatch="///")
+                drawn.append(thesis)
     axis.set_xticks(range(len(columns)), [_wrap_label(str(c), _label_width(figure, len(columns))) for c in columns])
     axis.set_yscale("log")
+    if drawn:  # a log bar starts at the axis floor: a decade below the smallest keeps every bar readable
+        axis.set_ylim(bottom=10.0 ** (np.floor(np.log10(min(drawn))) - 1))  # (1.2 against 3.28 had been a sliver)
     axis.set_ylabel(value_label)
     axis.grid(axis="y", alpha=0.3, which="both")
     from matplotlib.patches import Patch

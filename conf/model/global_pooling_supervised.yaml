@@ -6,3 +6,4 @@ defaults:
 name: global_pooling_supervised
 maps: supervised
 lambda_rec: 0.0
+dropout: 0.0  # true maps: no dropout (§8.1 applies it with unsupervised maps only)

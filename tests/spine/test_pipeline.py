@@ -180,3 +180,23 @@ def test_a_shared_run_keeps_the_table_it_was_trained_under(tmp_path):
     assert train_table("table_a", ["table_a"], run_json) == "table_a"  # table_b no longer plans it
     run_json.write_text("{not json")
     assert train_table("table_a", ["table_a", "table_b"], run_json) == "table_a"
+
+
+def test_a_new_shared_run_trains_under_the_table_that_asks_for_the_densest_test_curve():
+    """train.test_every stays out of a run's hash, so of the tables sharing a new run the one that
+    asks for a test curve must name the train job, or its curve is silently dropped."""
+    from meshae.run.snakemake_job import densest_curve_table
+
+    assert densest_curve_table({"table_8_8": 0, "table_8_8_horse_thesis_setting": 10}) == "table_8_8_horse_thesis_setting"
+    assert densest_curve_table({"a": 10, "b": 0, "c": 6, "d": 6}) == "c"
+    assert densest_curve_table({"a": 0, "b": 0}) == "a"
+    with pytest.raises(ValueError, match="no table"):
+        densest_curve_table({})
+
+
+def test_a_run_spec_carries_its_tables_test_every():
+    from meshae.run.config import run_plan
+
+    (spec,) = run_plan("table_8_8_horse_thesis_setting")
+    (shared,) = [s for s in run_plan("table_8_8") if (s.dataset, s.model, s.seed) == (spec.dataset, spec.model, spec.seed)]
+    assert spec.run_key == shared.run_key and (spec.test_every, shared.test_every) == (10, 0)

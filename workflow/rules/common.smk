@@ -59,10 +59,11 @@ def run_index(dataset, model):
     """{run key: RunSpec} of (dataset, model) over every experiment: a training run is named by its
     config hash, not by a table, so tables with the same run share it. The table it is composed
     from (a param of its train job, and its MLflow experiment) is the one a finished run was
-    trained under while that table still plans it, else the first that plans it
-    (meshae.run.snakemake_job.train_table): adding a table that shares a run leaves it alone.
+    trained under while that table still plans it, else the first that plans it with the densest
+    test curve (meshae.run.snakemake_job.train_table, densest_curve_table): adding a table that
+    shares a finished run leaves it alone.
     Only the experiments whose table lists the dataset and the model are planned."""
-    from meshae.run.snakemake_job import train_table
+    from meshae.run.snakemake_job import densest_curve_table, train_table
 
     planned = {}
     # external tables too (Table 9.5's study trains through the train rule), but after the
@@ -75,7 +76,8 @@ def run_index(dataset, model):
     index = {}
     for key, by_table in planned.items():
         run_json = Path(RESULTS, "train", dataset, model, key, "run.json")
-        index[key] = by_table[train_table(next(iter(by_table)), list(by_table), run_json)]
+        planned_table = densest_curve_table({table: spec.test_every for table, spec in by_table.items()})
+        index[key] = by_table[train_table(planned_table, list(by_table), run_json)]
     return index
 
 

@@ -302,6 +302,7 @@ class RunSpec:
     real_data: bool
     test_dataset: str | None = None  # evaluated on another dataset (train here, test there)
     cclb_context: str | None = None  # a CCLB-AE's collection context (meshae.run.cclb_jobs.context_hash)
+    test_every: int = 0  # the table's train.test_every (a cosmetic: the test curve; 0: none)
 
     @property
     def run_key(self) -> str:
@@ -466,6 +467,12 @@ def _cclb_context(cfg: DictConfig) -> str | None:
     return context_hash(cfg) if cfg.model.arch == "cclb_ae" else None
 
 
+def _test_every(cfg: DictConfig) -> int:
+    """``train.test_every`` with the model's own ``model.train`` on top."""
+    own = cfg.model.get("train") or {}
+    return int(own.get("test_every", cfg.train.test_every))
+
+
 def _compose_run_plan(experiment: str, overrides: Sequence[str]) -> list[RunSpec]:
     base = compose_config([f"experiment={experiment}", *overrides])
     if base.table.name != experiment:
@@ -500,6 +507,7 @@ def _compose_run_plan(experiment: str, overrides: Sequence[str]) -> list[RunSpec
                     prepared=cfg.paths.prepared, prepared_sr=cfg.paths.prepared_sr if needs_sr else None,
                     run_dir=run_dir_of(cfg), eval_dir=eval_dir_of(cfg),
                     real_data=bool(cfg.dataset.real_data), cclb_context=context,
+                    test_every=_test_every(cfg),
                 )
                 specs.append(own)
                 specs += [_cross_spec(own, cfg, test_cfg, needs_sr) for test_cfg in test_cfgs]

@@ -12,7 +12,7 @@ import contextlib
 import logging
 import sys
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Iterator, Mapping
 
 __all__ = ["job_logging", "job_threads", "job_scope", "job_overrides", "run_job"]
 
@@ -57,6 +57,18 @@ def recorded_table(run_json: str | Path) -> str | None:
         return None
     table = info.get("table", info.get("experiment")) if isinstance(info, dict) else None
     return table if isinstance(table, str) else None
+
+
+def densest_curve_table(test_every: Mapping[str, int]) -> str:
+    """Of the tables that plan one run, ``{table: train.test_every}`` in the DAG's order, the one a
+    new run is trained under: the first with the densest test curve (the smallest positive
+    ``test_every``), else the first. ``test_every`` stays out of the run's hash (a cosmetic), so
+    without this a table that asks for the curve (``table_8_8_horse_thesis_setting``) would train
+    its run under one that sorts first and asks for none (``table_8_8``), and get no curve."""
+    if not test_every:
+        raise ValueError("no table plans the run")
+    asking = [table for table, every in test_every.items() if every > 0]
+    return min(asking, key=lambda table: test_every[table]) if asking else next(iter(test_every))
 
 
 def train_table(planned: str, tables: list[str], run_json: str | Path) -> str:

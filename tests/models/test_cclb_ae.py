@@ -138,3 +138,26 @@ def test_fit_save_load_and_unseen_connectivity(collection, tmp_path):
     with torch.no_grad():
         unseen = loaded(torch.as_tensor(uv_frames), "uv")
     assert unseen.shape == uv_frames.shape and torch.isfinite(unseen).all()
+
+
+def test_unsupervised_frame_maps_are_what_their_reported_error_measures(collection):
+    """frame_maps gives each frame's unit-area vertices and a p2p map (one frame vertex per
+    template vertex), the same on a second call (the disk cache); frame_map_errors (maps.json's
+    figure) is the mean geodesic error of exactly these maps."""
+    from meshae.correspondence.maps import geodesic_map_error
+
+    faces, frames = collection["ico"]
+    model = _model(collection, keys=("ico",), maps="unsupervised",
+                   frame_map_params={"k_init": 10, "k_final": 20, "zoomout_samples": None})
+    chosen = torch.as_tensor(frames[[0, 3]])
+    maps = model.frame_maps(chosen, "ico")
+    n = frames.shape[1]
+    assert len(maps) == 2
+    for normalized, p2p in maps:
+        assert normalized.shape == (n, 3) and p2p.shape == (n,) and 0 <= p2p.min() and p2p.max() < n
+        assert trimesh.Trimesh(normalized, faces, process=False).area == pytest.approx(1.0, rel=1e-5)
+    assert all((a[1] == b[1]).all() for a, b in zip(maps, model.frame_maps(chosen, "ico")))
+    expected = [geodesic_map_error(v, faces, p2p, np.arange(n), n_samples=n) for v, p2p in maps]
+    errors = model.frame_map_errors(chosen, "ico", n_samples=n)
+    assert errors["frames"] == 2
+    assert errors["mean"] == pytest.approx(np.mean(expected)) and errors["max"] == pytest.approx(np.max(expected))

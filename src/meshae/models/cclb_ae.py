@@ -240,20 +240,29 @@ class CCLBAutoencoder(MeshAutoencoder):
         return int(inputs.shape[0])
 
     @torch.no_grad()
+    def frame_maps(self, frames: torch.Tensor, key: str) -> list[tuple[np.ndarray, np.ndarray]]:
+        """The unsupervised frame → template maps of frames ``(T, n, 3)`` of one sequence (the
+        disk-cached ones training uses): per frame its normalized vertices ``(n, 3)`` and ``p2p``,
+        one frame vertex per template vertex."""
+        from meshae.correspondence.collection import template_map
+
+        inputs, _ = self.normalize(torch.as_tensor(frames, dtype=torch.float32), key)
+        faces = self._templates[key].faces
+        maps = []
+        for frame in inputs:
+            vertices = frame.double().cpu().numpy()
+            shape = self._shape(key, vertices, self._operators(vertices, faces))
+            maps.append((vertices, template_map(shape, self._shape(key), self.frame_map_params)))
+        return maps
+
     def frame_map_errors(self, frames: torch.Tensor, key: str, n_samples: int = 500) -> dict[str, float]:
         """Quality of the unsupervised frame → template maps of frames ``(T, n, 3)`` of one sequence
         against the true identity: mean geodesic error normalized by ``sqrt(area)`` (§5.3.3)."""
-        from meshae.correspondence.collection import template_map
         from meshae.correspondence.maps import geodesic_map_error
 
-        inputs, _ = self.normalize(torch.as_tensor(frames, dtype=torch.float32), key)
-        template = self._templates[key]
-        errors = []
-        for frame in inputs:
-            vertices = frame.double().cpu().numpy()
-            shape = self._shape(key, vertices, self._operators(vertices, template.faces))
-            p2p = template_map(shape, self._shape(key), self.frame_map_params)  # one frame vertex per template vertex
-            errors.append(geodesic_map_error(vertices, template.faces, p2p, np.arange(vertices.shape[0]), n_samples=n_samples))
+        faces = self._templates[key].faces
+        errors = [geodesic_map_error(vertices, faces, p2p, np.arange(vertices.shape[0]), n_samples=n_samples)
+                  for vertices, p2p in self.frame_maps(frames, key)]
         return {"mean": float(np.mean(errors)), "max": float(np.max(errors)), "frames": len(errors)}
 
     def _set_latent_basis(self, key: str, latent_basis: np.ndarray) -> None:

@@ -468,9 +468,10 @@ def _cclb_context(cfg: DictConfig) -> str | None:
 
 
 def _test_every(cfg: DictConfig) -> int:
-    """``train.test_every`` with the model's own ``model.train`` on top."""
-    own = cfg.model.get("train") or {}
-    return int(own.get("test_every", cfg.train.test_every))
+    """``train.test_every`` with the model's own ``model.train`` on top (the train job's merge)."""
+    from meshae.run.steps import effective_train
+
+    return int(effective_train(to_plain(cfg, ["train", "model"]))["test_every"])
 
 
 def _compose_run_plan(experiment: str, overrides: Sequence[str]) -> list[RunSpec]:

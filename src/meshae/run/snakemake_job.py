@@ -74,7 +74,7 @@ def densest_curve_table(test_every: Mapping[str, int]) -> str:
 def train_table(planned: str, tables: list[str], run_json: str | Path) -> str:
     """The table a train job composes its config from. A run shared by several tables (the same
     config hash) keeps the one it was trained under while that table still plans it; otherwise the
-    planned one (the first in the DAG's order). The table is a param of the job, so without this
+    planned one (:func:`densest_curve_table`'s choice). The table is a param of the job, so without this
     a new experiment that shares a run and sorts first would change the param and retrain it."""
     recorded = recorded_table(run_json)
     return recorded if recorded in tables else planned

@@ -161,3 +161,35 @@ def test_unsupervised_frame_maps_are_what_their_reported_error_measures(collecti
     errors = model.frame_map_errors(chosen, "ico", n_samples=n)
     assert errors["frames"] == 2
     assert errors["mean"] == pytest.approx(np.mean(expected)) and errors["max"] == pytest.approx(np.max(expected))
+
+
+def test_oracle_maps_swap_in_the_true_map_for_exactly_the_named_part(collection):
+    """The Table 8.8 controls: ``oracle_maps=["pooling"]`` pools as the supervised model does and
+    keeps the estimated loss targets; ``["targets"]`` the reverse. The estimated maps here (a crude
+    3-eigenfunction descriptor map, no ZoomOut) differ from the truth, so a swap would show."""
+    faces, frames = collection["ico"]
+    train = {"ico": torch.as_tensor(frames)}
+    crude = {"k_init": 3, "k_final": 3, "refine": False}
+    contexts = {}
+    for name, params in {"supervised": {}, "estimated": {"maps": "unsupervised"},
+                         "pooling": {"maps": "unsupervised", "oracle_maps": ["pooling"]},
+                         "targets": {"maps": "unsupervised", "oracle_maps": ["targets"]}}.items():
+        model = _model(collection, keys=("ico",), frame_map_params=crude, **params)
+        model.build_cclb(["ico"])
+        inputs, _ = model.normalize(train["ico"][4:5], "ico")
+        contexts[name] = model._frame(inputs[0], "ico")
+    identity = torch.arange(frames.shape[1])
+    estimated = contexts["estimated"]
+    assert contexts["supervised"].p2p is None and (estimated.p2p != identity).any()
+    assert not torch.allclose(estimated.pooling, contexts["supervised"].pooling, atol=1e-4)
+    torch.testing.assert_close(contexts["pooling"].pooling, contexts["supervised"].pooling)
+    assert torch.equal(contexts["pooling"].p2p, estimated.p2p)
+    torch.testing.assert_close(contexts["targets"].pooling, estimated.pooling)
+    assert torch.equal(contexts["targets"].p2p, identity)
+
+
+def test_oracle_maps_need_unsupervised_maps_and_known_parts():
+    with pytest.raises(ValueError, match="oracle_maps"):
+        CCLBAutoencoder(latent_dim=16, features=4, k2=4, oracle_maps=["pooling"])
+    with pytest.raises(ValueError, match="oracle_maps"):
+        CCLBAutoencoder(latent_dim=16, features=4, k2=4, maps="unsupervised", oracle_maps=["encoder"])

@@ -66,6 +66,7 @@ log = logging.getLogger(__name__)
 
 OPERATOR_MODES = ("frame", "template")
 MAP_MODES = ("supervised", "unsupervised")
+ORACLE_PARTS = ("pooling", "targets")
 FRAME_CACHE_SIZE = 4096  # per-frame contexts kept in memory (a GALLOP training set is ~100)
 
 
@@ -134,6 +135,11 @@ class CCLBAutoencoder(MeshAutoencoder):
         map_params: settings of the unsupervised maps between the connectivities' templates
             (keyword arguments of :func:`meshae.correspondence.maps.unsupervised_p2p_map`).
         frame_map_params: the same for the maps of frames to their template (``maps="unsupervised"``).
+        oracle_maps: a control of the unsupervised model, not a method: the parts that use the
+            true correspondence (the identity within a sequence) in place of the estimated frame
+            map — ``"pooling"``: ``Ỹ_i`` of the encoder's spectral pooling (eq. 5.15), the frame's
+            way into the CCLB; ``"targets"``: ``Π V`` of the losses L1 and L2 (§5.3.4). One part
+            alone says which of the two the estimated maps' cost comes from (Table 8.8).
     """
 
     per_connectivity = False
@@ -144,7 +150,7 @@ class CCLBAutoencoder(MeshAutoencoder):
                  width: int = 128, n_blocks: int = 4, mlp_hidden: Sequence[int] = (128, 128), dropout: float = 0.0,
                  operators: str = "frame", maps: str = "supervised", lambda_rec: float = 0.0,
                  loss_vertices: int = 20_000, map_params: Mapping[str, Any] | None = None,
-                 frame_map_params: Mapping[str, Any] | None = None):
+                 frame_map_params: Mapping[str, Any] | None = None, oracle_maps: Sequence[str] = ()):
         super().__init__(latent_dim)
         k1 = k2 + 5 if k1 is None else int(k1)
         if k2 < 1 or k1 < k2:
@@ -158,6 +164,11 @@ class CCLBAutoencoder(MeshAutoencoder):
                              f"got {operators!r}, {maps!r}")
         if maps == "unsupervised" and operators != "frame":
             raise ValueError("unsupervised maps are estimated per frame: they need operators='frame'")
+        unknown = sorted(set(oracle_maps) - set(ORACLE_PARTS))
+        if unknown or (oracle_maps and maps != "unsupervised"):
+            raise ValueError(f"oracle_maps takes parts of {ORACLE_PARTS} and needs maps='unsupervised', "
+                             f"got {list(oracle_maps)} with maps={maps!r}")
+        self.oracle_maps = tuple(sorted(set(oracle_maps)))
         self.n_features, self.k1, self.k2, self.k_eig = int(features), k1, int(k2), int(k_eig)
         self.operator_mode, self.map_mode = operators, maps
         self.lambda_rec, self.loss_vertices = float(lambda_rec), int(loss_vertices)
@@ -360,9 +371,14 @@ class CCLBAutoencoder(MeshAutoencoder):
         else:
             vertices = frame.detach().double().cpu().numpy()
             ops = self._operators(vertices, template.faces)
-        latent_basis, p2p = frame_latent_basis(self._shape(key), template.latent_basis, self._shape(key, vertices, ops),
+        frame_shape = self._shape(key, vertices, ops)
+        latent_basis, p2p = frame_latent_basis(self._shape(key), template.latent_basis, frame_shape,
                                                self.k1, maps=self.map_mode, map_params=self.frame_map_params)
-        pooling = pooling_matrix(latent_basis, self._shape(key, vertices, ops).basis)  # Ỹ_i^† Φ_i^T M_i, eq. (5.15)
+        if "pooling" in self.oracle_maps:
+            latent_basis, _ = frame_latent_basis(self._shape(key), template.latent_basis, frame_shape, self.k1)
+        if "targets" in self.oracle_maps:
+            p2p = np.arange(vertices.shape[0])
+        pooling = pooling_matrix(latent_basis, frame_shape.basis)  # Ỹ_i^† Φ_i^T M_i, eq. (5.15)
         return _Frame(torch_operators=ops.to_torch(device) if self.operator_mode == "frame" else template.torch_operators,
                       pooling=torch.as_tensor(pooling, dtype=torch.float32, device=device),
                       p2p=None if p2p is None else torch.as_tensor(p2p, dtype=torch.long, device=device))

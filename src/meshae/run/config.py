@@ -223,6 +223,8 @@ def config_hash(cfg: DictConfig, stage: str = "train", length: int = 12) -> str:
             plain["model"].pop("max_vertices", None)
         if plain["model"].get("loss") == "mse":  # the baselines' default training loss
             plain["model"].pop("loss", None)
+        if plain["model"].get("oracle_maps") == []:  # the CCLB-AE's estimated maps everywhere (no control)
+            plain["model"].pop("oracle_maps", None)
         if plain["model"].get("patch_scale") == 1.0:  # CoSMA's unscaled patches (the thesis's input)
             plain["model"].pop("patch_scale", None)
         if [float(beta) for beta in plain["train"].get("betas", (0.9, 0.999))] == [0.9, 0.999]:

@@ -202,6 +202,7 @@ class CCLBAEConfig(ModelConfig):
     loss_vertices: int = 20000  # the distance-matrix loss resamples larger meshes to this many vertices
     map_params: Dict[str, Any] = field(default_factory=dict)  # maps between templates (meshae.correspondence.maps.unsupervised_p2p_map kwargs)
     frame_map_params: Dict[str, Any] = field(default_factory=dict)  # maps of frames to their template (maps: unsupervised)
+    oracle_maps: List[str] = field(default_factory=list)  # control: parts (pooling, targets) using the true frame maps (maps: unsupervised)
 
 
 MODEL_SCHEMAS = {"pca_schema": PCAConfig, "fc_ae_schema": FCAEConfig, "patch_pca_schema": PatchPCAConfig,

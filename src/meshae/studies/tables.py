@@ -34,6 +34,8 @@ MODEL_LABELS = {
     "cosma_spatial": "Spatial CoSMA", "cosma_spectral": "Spectral CoSMA", "coma_syn": "CoMA",
     "cosma_spectral_scaled": "Spectral CoSMA, unit-RMS patches (ours)", "cclb_ae_syn": "CCLB-AE", "cclb_ae_unsupervised": "unsupervised CCLB-AE", "global_pooling": "global pooling",
     "cclb_ae_unsupervised_true_maps": "unsupervised CCLB-AE's training with the true maps (control)",
+    "cclb_ae_unsupervised_true_pooling": "unsupervised CCLB-AE, true maps in the pooling only (control)",
+    "cclb_ae_unsupervised_true_targets": "unsupervised CCLB-AE, true loss targets only (control)",
     "cclb_ae_template_ops": "CCLB-AE (template operators)", "cclb_ae_beams": "CCLB-AE",
     "cclb_ae_torch_adam": "CCLB-AE, torch's Adam (beta2 = 0.999)",
     "cclb_ae_no_rec_loss": "CCLB-AE w/o reconstruction loss", "global_pooling_supervised": "w/o spectral pooling",

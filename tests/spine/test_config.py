@@ -252,3 +252,15 @@ def test_cclb_ae_configs_train_with_the_authors_optimizer_and_dropout():
     assert (settings.epochs, settings.lr_decay_every, settings.betas) == (24, 9, (0.9, 0.99))
     assert config_hash(reduced, "train") != config_hash(
         compose_config(["experiment=cclb_schedule_reduced", "model=cclb_ae_torch_adam"]), "train")
+
+
+def test_the_cclb_ae_without_oracle_maps_keeps_its_hash_from_before_the_key_existed():
+    from omegaconf import OmegaConf
+
+    cfg = compose_config(["experiment=table_8_8_reduced", "model=cclb_ae_unsupervised"])
+    legacy = OmegaConf.to_container(cfg)
+    assert legacy["model"].pop("oracle_maps") == []
+    assert config_hash(OmegaConf.create(legacy), "train") == config_hash(cfg, "train")
+    control = compose_config(["experiment=table_8_8_reduced", "model=cclb_ae_unsupervised_true_targets"])
+    assert list(control.model.oracle_maps) == ["targets"]
+    assert config_hash(control, "train") != config_hash(cfg, "train")

@@ -17,7 +17,8 @@ unit-area xyz (width 128, 4 blocks, dropout, 128 output features), the regulariz
 of the features on 50 eigenfunctions with the resolvent mask (lambda 100, gamma 0.5), trained with
 the bijectivity and orthogonality losses of both directions. It trains on frame <-> template pairs of
 the training frames only (the authors use all ordered pairs of all 49 frames for 5 epochs: 11,760
-steps; here ``--steps``), Adam 1e-3, beta2 0.99, and is tested on the test frames.
+steps; here ``--steps``), Adam 1e-3, beta2 0.99, and is tested on the test frames. The map layer and
+losses are :mod:`meshae.nn.fmap`'s.
 """
 
 from __future__ import annotations
@@ -27,40 +28,14 @@ from pathlib import Path
 
 import numpy as np
 import torch
+from scipy.spatial import cKDTree
 
 from meshae.correspondence.maps import fmap_to_p2p, zoomout
 from meshae.nn.diffusionnet import DiffusionNet
+from meshae.nn.fmap import fmap_structure_loss, regularized_fmap
 from meshae.run.config import run_argument_parser, run_config, run_dir_of
 from meshae.run.steps import load_members
 from meshae.training.bundle import load_model_bundle
-
-
-def resolvent_mask(evals_source: torch.Tensor, evals_target: torch.Tensor, gamma: float = 0.5) -> torch.Tensor:
-    """``(k_t, k_s)`` resolvent Laplacian-commutativity weights (Ren et al. 2019), eigenvalues scaled
-    by the larger maximum."""
-    scale = torch.maximum(evals_source.max(), evals_target.max())
-    source = (evals_source.clamp_min(0) / scale) ** gamma
-    target = (evals_target.clamp_min(0) / scale) ** gamma
-    real = target[:, None] / (target[:, None] ** 2 + 1) - source[None, :] / (source[None, :] ** 2 + 1)
-    imaginary = 1 / (target[:, None] ** 2 + 1) - 1 / (source[None, :] ** 2 + 1)
-    return real ** 2 + imaginary ** 2
-
-
-def regularized_fmap(coeffs_source, coeffs_target, evals_source, evals_target, weight: float = 100.0) -> torch.Tensor:
-    """``C (k_t, k_s)`` minimizing ``|C A - B|^2 + weight sum_ij D_ij C_ij^2`` for the features'
-    spectral coefficients ``A (k_s, d)``, ``B (k_t, d)``: one ``k_s x k_s`` system per row, batched."""
-    mask = resolvent_mask(evals_source, evals_target)
-    gram = coeffs_source @ coeffs_source.T
-    rhs = coeffs_target @ coeffs_source.T  # (k_t, k_s)
-    systems = gram[None] + weight * torch.diag_embed(mask)  # (k_t, k_s, k_s)
-    return torch.linalg.solve(systems, rhs[:, :, None])[:, :, 0]
-
-
-def fmap_losses(c_st: torch.Tensor, c_ts: torch.Tensor) -> torch.Tensor:
-    """Bijectivity ``|C_st C_ts - I|^2 + |C_ts C_st - I|^2`` plus orthogonality of both."""
-    eye = torch.eye(c_st.shape[0], dtype=c_st.dtype)
-    return (((c_st @ c_ts - eye) ** 2).sum() + ((c_ts @ c_st - eye) ** 2).sum()
-            + ((c_st.T @ c_st - eye) ** 2).sum() + ((c_ts.T @ c_ts - eye) ** 2).sum())
 
 
 class Shape:
@@ -115,7 +90,7 @@ def main() -> None:
     began, losses = time.perf_counter(), []
     for step in range(args.steps):
         frame = train[rng.integers(len(train))]
-        loss = fmap_losses(*pair_fmaps(net, frame, template))
+        loss = fmap_structure_loss(*pair_fmaps(net, frame, template))
         optimizer.zero_grad()
         loss.backward()
         optimizer.step()
@@ -135,8 +110,6 @@ def main() -> None:
             found["learned fmap, spectral NN"].append(fmap_to_p2p(c_ft, frame.basis, template.basis))
             refined = zoomout(c_ft, frame.basis, template.basis, args.k_final, step=5, samples=None)
             found[f"learned fmap + ZoomOut to {args.k_final}"].append(fmap_to_p2p(refined, frame.basis, template.basis))
-            from scipy.spatial import cKDTree
-
             features = net(frame.xyz, frame.torch_ops).numpy()
             found["learned features, NN"].append(cKDTree(features).query(template_features)[1])
             found["the run's maps (descriptors + ZoomOut)"].append(run_p2p)

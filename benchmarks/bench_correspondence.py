@@ -53,8 +53,8 @@ def load(root: Path, animal: str, frame: int = 0):
 def staged_map(maps, V1, F1, V2, F2, k_init=30, k_final=100, step=5, samples=2000):
     """unsupervised_p2p_map's stages, timed one by one (same defaults; samples=None: full ZoomOut)."""
     stages = {}
-    (V1n, b1), stages["bases"] = timed(maps._unit_area_basis, V1, F1, k_final, "robust", True)
-    (V2n, b2), t = timed(maps._unit_area_basis, V2, F2, k_final, "robust", True)
+    (V1n, b1), stages["bases"] = timed(maps.unit_area_basis, V1, F1, k_final, "robust", True)
+    (V2n, b2), t = timed(maps.unit_area_basis, V2, F2, k_final, "robust", True)
     stages["bases"] += t
     (d1, d2), stages["wks"] = timed(lambda: tuple(maps._descriptors(b, "wks", 100, 5) for b in (b1, b2)))
     c0, stages["fmap fit"] = timed(maps.descriptor_fmap, b1, b2, d1, d2, k=k_init, meshes=((V1n, F1), (V2n, F2)))

@@ -55,36 +55,28 @@ def target_errors(model, member, split: str, every: int = 1,
 def oracle_floors(model, member, split: str, every: int = 1, frames: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Per frame (as :func:`target_errors`): ``sum_v |V[p2p(v)] - V[v]|^2`` for the p2p map recovered
     from the true functional map ``C (k_final, k_final)`` frame -> template, and for ZoomOut to
-    ``k_final`` from the true ``C (k_init, k_init)``, with the model's frame-map settings."""
+    ``k_final`` from the true ``C (k_init, k_init)``, in the bases and with the settings of the
+    model's frame maps."""
     from meshae.correspondence.collection import DEFAULT_MAP_PARAMS
-    from meshae.correspondence.maps import (farthest_point_sampling, fmap_to_p2p, p2p_to_fmap,
-                                            unsupervised_p2p_map, zoomout)
+    from meshae.correspondence.maps import farthest_point_sampling, fmap_to_p2p, p2p_to_fmap, unit_area_basis, zoomout
 
     params = {**DEFAULT_MAP_PARAMS, **model.frame_map_params}
-    template = model._templates[member.name].vertices
-    vertices = np.asarray(member.inputs("irregular", split), dtype=np.float64)[::every][:frames]
+    k_init, k_final, n_samples = params["k_init"], params["k_final"], params["zoomout_samples"]
     faces = np.asarray(member.sequence.faces)
+    template, target = unit_area_basis(model._templates[member.name].vertices, faces, k_final)
+    vertices = np.asarray(member.inputs("irregular", split), dtype=np.float64)[::every][:frames]
+    identity = np.arange(vertices.shape[1])
     exact, zoomed = [], []
     for frame in vertices:
-        result = unsupervised_p2p_map(frame, faces, template, faces, **params)
-        source, target, identity = result.basis_source, result.basis_target, np.arange(frame.shape[0])
-        k_final, k_init = params["k_final"], params["k_init"]
+        normalized, source = unit_area_basis(frame, faces, k_final)
         true_final = p2p_to_fmap(source, target, identity, k_source=k_final, k_target=k_final)
         exact.append(float(((frame[fmap_to_p2p(true_final, source, target)] - frame) ** 2).sum()))
-        samples = None
-        if params["zoomout_samples"] is not None:
-            samples = tuple(farthest_point_sampling(basis_vertices, params["zoomout_samples"])
-                            for basis_vertices in (_unit(frame, faces), _unit(template, faces)))
+        samples = None if n_samples is None else (farthest_point_sampling(normalized, n_samples),
+                                                  farthest_point_sampling(template, n_samples))
         true_init = p2p_to_fmap(source, target, identity, k_source=k_init, k_target=k_init)
         refined = zoomout(true_init, source, target, k_final, step=params["zoomout_step"], samples=samples)
         zoomed.append(float(((frame[fmap_to_p2p(refined, source, target)] - frame) ** 2).sum()))
     return np.asarray(exact), np.asarray(zoomed)
-
-
-def _unit(vertices: np.ndarray, faces: np.ndarray) -> np.ndarray:
-    from meshae.geometry.normalize import normalize_unit_area
-
-    return normalize_unit_area(vertices, faces)[0]
 
 
 def parse_setting(text: str) -> tuple[str, object]:

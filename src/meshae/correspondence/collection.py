@@ -146,23 +146,19 @@ def attach_to_reference(reference: CollectionShape, reference_basis: np.ndarray,
 
 
 def frame_latent_basis(template: CollectionShape, template_basis: np.ndarray, frame: CollectionShape, k1: int,
-                       maps: str = "supervised", map_params: Mapping[str, Any] | None = None,
-                       ) -> tuple[np.ndarray, np.ndarray | None]:
-    # map_params: the settings of the unsupervised frame maps (maps="unsupervised" only)
-    """``(Ỹ_i, p2p)`` of a frame of the template's connectivity.
+                       maps: str = "supervised", map_params: Mapping[str, Any] | None = None) -> np.ndarray:
+    """``Ỹ_i = C_{t→i} Ỹ_t`` of a frame of the template's connectivity.
 
-    ``maps="supervised"``: the identity correspondence, ``C_{t→i} = Φ_iᵀ M_i Φ_t``; no p2p map
-    returned (the loss compares vertex by vertex). ``"unsupervised"``: ``C_{t→i}`` from the
-    unsupervised map template → frame, and the map frame → template (one frame vertex per
-    template vertex: ``Π V`` of the p2p loss, §5.3.4).
+    ``maps="supervised"``: the identity correspondence, ``C_{t→i} = Φ_iᵀ M_i Φ_t``.
+    ``"unsupervised"``: ``C_{t→i}`` from the unsupervised map template → frame (settings
+    ``map_params``). The map frame → template that carries the frame to the template for the
+    losses (``Π V``, §5.3.4) is :func:`template_map` ``(frame, template)``.
     """
     if frame.faces.shape != template.faces.shape:
         raise ValueError(f"frame {frame.key!r} has {frame.faces.shape[0]} faces, its template {template.faces.shape[0]}")
     if maps == "supervised":
         identity = np.arange(frame.vertices.shape[0])
-        fmap = p2p_to_fmap(template.basis, frame.basis, identity, k_source=k1, k_target=k1)
-        return fmap @ template_basis, None
+        return p2p_to_fmap(template.basis, frame.basis, identity, k_source=k1, k_target=k1) @ template_basis
     if maps == "unsupervised":
-        fmap = _fmap(template, frame, k1, map_params)
-        return fmap @ template_basis, template_map(frame, template, map_params)
+        return _fmap(template, frame, k1, map_params) @ template_basis
     raise ValueError(f"maps must be 'supervised' or 'unsupervised', got {maps!r}")

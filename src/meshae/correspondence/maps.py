@@ -51,6 +51,7 @@ __all__ = [
     "FmapWeights",
     "UnsupervisedMap",
     "normalize_basis",
+    "unit_area_basis",
     "check_p2p",
     "p2p_to_fmap",
     "fmap_to_p2p",
@@ -470,7 +471,9 @@ class UnsupervisedMap:
     fmap_init: np.ndarray
 
 
-def _unit_area_basis(vertices: Any, faces: Any, k: int, kind: str, cache: bool):
+def unit_area_basis(vertices: Any, faces: Any, k: int, kind: str = "robust", cache: bool = True):
+    """``(normalized vertices, basis)``: the mesh at unit area, centred, and its ``k`` eigenpairs —
+    what :func:`unsupervised_p2p_map` matches in (disk-cached by content)."""
     from meshae.geometry.normalize import normalize_unit_area
 
     normalized, _ = normalize_unit_area(np.asarray(vertices, dtype=np.float64), np.asarray(faces))
@@ -540,8 +543,8 @@ def unsupervised_p2p_map(
         raise ValueError(f"n_descr and descr_step must be >= 1, got {n_descr} and {descr_step}")
     if init not in ("descriptors", "extrinsic"):
         raise ValueError(f"unknown init {init!r}: use 'descriptors' or 'extrinsic'")
-    V1n, basis_1 = _unit_area_basis(V1, F1, k_final, kind, cache)
-    V2n, basis_2 = _unit_area_basis(V2, F2, k_final, kind, cache)
+    V1n, basis_1 = unit_area_basis(V1, F1, k_final, kind, cache)
+    V2n, basis_2 = unit_area_basis(V2, F2, k_final, kind, cache)
     if init == "extrinsic":
         p2p_init = extrinsic_p2p(V1n, V2n)
         fmap_init = p2p_to_fmap(basis_1, basis_2, p2p_init, k_source=k_init, k_target=k_init)

@@ -362,7 +362,7 @@ class CCLBAutoencoder(MeshAutoencoder):
         return context
 
     def _build_frame(self, frame: torch.Tensor, key: str, template: _Template) -> _Frame:
-        from meshae.correspondence.collection import frame_latent_basis
+        from meshae.correspondence.collection import frame_latent_basis, template_map
         from meshae.correspondence.pooling import pooling_matrix
 
         device = frame.device
@@ -372,12 +372,13 @@ class CCLBAutoencoder(MeshAutoencoder):
             vertices = frame.detach().double().cpu().numpy()
             ops = self._operators(vertices, template.faces)
         frame_shape = self._shape(key, vertices, ops)
-        latent_basis, p2p = frame_latent_basis(self._shape(key), template.latent_basis, frame_shape,
-                                               self.k1, maps=self.map_mode, map_params=self.frame_map_params)
-        if "pooling" in self.oracle_maps:
-            latent_basis, _ = frame_latent_basis(self._shape(key), template.latent_basis, frame_shape, self.k1)
-        if "targets" in self.oracle_maps:
-            p2p = np.arange(vertices.shape[0])
+        pooling_maps = "supervised" if "pooling" in self.oracle_maps else self.map_mode
+        latent_basis = frame_latent_basis(self._shape(key), template.latent_basis, frame_shape, self.k1,
+                                          maps=pooling_maps, map_params=self.frame_map_params)
+        p2p = None  # true maps: the loss compares vertex by vertex
+        if self.map_mode == "unsupervised":  # Π V of the losses: the map frame → template
+            p2p = (np.arange(vertices.shape[0]) if "targets" in self.oracle_maps
+                   else template_map(frame_shape, self._shape(key), self.frame_map_params))
         pooling = pooling_matrix(latent_basis, frame_shape.basis)  # Ỹ_i^† Φ_i^T M_i, eq. (5.15)
         return _Frame(torch_operators=ops.to_torch(device) if self.operator_mode == "frame" else template.torch_operators,
                       pooling=torch.as_tensor(pooling, dtype=torch.float32, device=device),

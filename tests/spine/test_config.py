@@ -264,3 +264,15 @@ def test_the_cclb_ae_without_oracle_maps_keeps_its_hash_from_before_the_key_exis
     control = compose_config(["experiment=table_8_8_reduced", "model=cclb_ae_unsupervised_true_targets"])
     assert list(control.model.oracle_maps) == ["targets"]
     assert config_hash(control, "train") != config_hash(cfg, "train")
+
+
+def test_the_fine_maps_cclb_ae_differs_from_the_unsupervised_one_only_in_its_frame_maps():
+    from meshae.run.steps import model_kwargs
+
+    default = compose_config(["experiment=table_8_8_fine_maps_reduced", "model=cclb_ae_unsupervised"])
+    fine = compose_config(["experiment=table_8_8_fine_maps_reduced", "model=cclb_ae_unsupervised_fine_maps"])
+    kwargs, fine_kwargs = model_kwargs(default), model_kwargs(fine)
+    assert fine_kwargs.pop("frame_map_params") == {"k_final": 300, "zoomout_samples": 4000}
+    assert kwargs.pop("frame_map_params") == {}
+    assert fine_kwargs == kwargs
+    assert config_hash(fine, "train") != config_hash(default, "train")

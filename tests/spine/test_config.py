@@ -276,3 +276,10 @@ def test_the_fine_maps_cclb_ae_differs_from_the_unsupervised_one_only_in_its_fra
     assert kwargs.pop("frame_map_params") == {}
     assert fine_kwargs == kwargs
     assert config_hash(fine, "train") != config_hash(default, "train")
+
+
+def test_the_fine_maps_table_shares_the_unsupervised_schedule_tables_runs():
+    for model in ("cclb_ae_unsupervised", "cclb_ae_unsupervised_true_maps"):
+        here = compose_config(["experiment=table_8_8_fine_maps_reduced", f"model={model}"])
+        there = compose_config(["experiment=table_8_8_unsupervised_schedule_reduced", f"model={model}"])
+        assert config_hash(here, "train") == config_hash(there, "train")

@@ -1,7 +1,8 @@
 # @package _global_
 # Table 8.8 on the GALLOP horse (REDUCED, not the thesis setting): the unsupervised CCLB-AE with
 # finer frame maps (ZoomOut to k = 300 on 4,000 samples, cclb_ae_unsupervised_fine_maps) beside
-# the default maps (k = 100 on 2,000) and the true-map control; the schedule and optimizer of
+# the default maps (k = 100 on 2,000), the fine maps ending with the deformation refinement
+# (cclb_ae_unsupervised_deformed_maps) and the true-map control; the schedule and optimizer of
 # table_8_8_unsupervised_schedule_reduced (its seed-0 runs are the other two models' seed 0 here),
 # two seeds: one model's test RecErr moves by up to 0.9 between late checkpoints.
 # `snakemake -c2 table_8_8_fine_maps_reduced` (~28 min of training per model on a 2-core host,
@@ -11,9 +12,9 @@ defaults:
   - _self_
 table:
   name: table_8_8_fine_maps_reduced
-  title: "Table 8.8, REDUCED: the unsupervised CCLB-AE with finer frame maps (ZoomOut to k = 300), GALLOP horse, 48 epochs, the 150-epoch schedule compressed 3.1x (2 seeds)"
-  models: [cclb_ae_unsupervised, cclb_ae_unsupervised_fine_maps, cclb_ae_unsupervised_true_maps]
+  title: "Table 8.8, REDUCED: the unsupervised CCLB-AE with finer frame maps (ZoomOut to k = 300, and + deformation refinement), GALLOP horse, 48 epochs, the 150-epoch schedule compressed 3.1x (2 seeds)"
+  models: [cclb_ae_unsupervised, cclb_ae_unsupervised_fine_maps, cclb_ae_unsupervised_deformed_maps, cclb_ae_unsupervised_true_maps]
   seeds: [0, 1]
   notes:
     - "REDUCED: 48 of 150 epochs, lr 1e-3 decayed x0.7 after epochs 18 and 36, Adam beta2 = 0.99, dropout 0.5, L = L1 + 10 L2, seeds 0 and 1, the horse only (otherwise as table_8_8_unsupervised_schedule_reduced)."
-    - "Frame maps: descriptors (WKS) -> k_init 30 -> ZoomOut to k_final on farthest-point samples, nearest neighbours in the k_final-dimensional spectral embedding; default 100 on 2,000 samples, fine maps 300 on 4,000. RecErr, eq. (8.1), vertex by vertex against the true mesh, in [-1, 1]. Per-animal PCA on the horse: 0.069."
+    - "Frame maps: descriptors (WKS) -> k_init 30 -> ZoomOut to k_final on farthest-point samples, nearest neighbours in the k_final-dimensional spectral embedding; default 100 on 2,000 samples, fine maps 300 on 4,000; deformed maps: the fine maps, then one nearest-neighbour step in the spectral embedding joined with the template's positions moved by the map's displacement smoothed in 50 eigenfunctions (weight 1). RecErr, eq. (8.1), vertex by vertex against the true mesh, in [-1, 1]. Per-animal PCA on the horse: 0.069."

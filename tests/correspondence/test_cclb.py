@@ -246,3 +246,21 @@ def test_a_single_shape_gets_its_first_eigenfunctions_as_cclb():
     cclb = canonical_consistent_latent_basis(FunctionalMapNetwork([basis]), k1=9, k2=4)
     np.testing.assert_allclose(np.abs(cclb.Y[0]), np.eye(9)[:, :4], atol=1e-6)
     np.testing.assert_allclose(cclb.evals, np.maximum(FunctionalMapNetwork([basis]).bases[0].evals[:4], 0), rtol=1e-6, atol=1e-9)
+
+
+def test_map_settings_added_later_keep_the_cached_maps_keys():
+    """The deformation refinement's settings enter the maps' cache keys only when set: maps cached
+    before them (keys of the original nine settings) are found again."""
+    from meshae.utils.cache import content_hash
+    from meshae.correspondence.collection import CollectionShape, template_map_key
+
+    mesh = trimesh.creation.icosphere(subdivisions=1)
+    vertices, faces = np.asarray(mesh.vertices), np.asarray(mesh.faces)
+    shape = CollectionShape("a", vertices, faces, spectral_basis(vertices, faces, 6, cache=False))
+    original = {"k_init": 30, "k_final": 100, "descriptors": "wks", "n_descr": 100, "descr_step": 5,
+                "zoomout_step": 5, "zoomout_samples": 2000, "init": "descriptors", "refine": True, "version": 1}
+    key = content_hash(vertices, faces, vertices, faces, params=original)
+    assert template_map_key(shape, shape) == key
+    assert template_map_key(shape, shape, {"deform_k": None, "deform_weight": 1.0, "deform_iterations": 1}) == key
+    assert template_map_key(shape, shape, {"deform_k": 50}) != key
+    assert template_map_key(shape, shape, {"deform_k": 50}) != template_map_key(shape, shape, {"deform_k": 50, "deform_weight": 2.0})

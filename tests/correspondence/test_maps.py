@@ -154,6 +154,60 @@ def test_zoomout_keeps_a_perfect_map(bumpy):
     np.testing.assert_array_equal(maps.fmap_to_p2p(refined, basis, basis_2), perm)
 
 
+def bent(vertices: np.ndarray, twist: float = 0.35) -> np.ndarray:
+    """The mesh twisted about z by ``twist * z`` radians: a smooth non-rigid pose change that keeps
+    the vertex order (true map: identity)."""
+    angle = twist * vertices[:, 2]
+    cos, sin = np.cos(angle), np.sin(angle)
+    return np.stack([vertices[:, 0] * cos - vertices[:, 1] * sin,
+                     vertices[:, 0] * sin + vertices[:, 1] * cos, vertices[:, 2]], axis=1)
+
+
+def test_deformation_refinement_keeps_an_exact_map(bumpy):
+    vertices, faces, basis = bumpy
+    vertices_2, faces_2, perm = permuted(vertices, faces)
+    basis_2 = spectral_basis(vertices_2, faces_2, 30)
+    fmap = maps.p2p_to_fmap(basis, basis_2, perm)
+    refined = maps.deformation_refined_p2p(perm, fmap, vertices, vertices_2, basis, basis_2, k_smooth=10, iterations=2)
+    np.testing.assert_array_equal(refined, perm)
+    result = maps.unsupervised_p2p_map(vertices, faces, vertices_2, faces_2, k_init=10, k_final=30,
+                                       init="extrinsic", zoomout_samples=None, deform_k=10)
+    np.testing.assert_array_equal(result.p2p, perm)
+
+
+def test_deformation_refinement_resolves_the_spectral_ties():
+    """Bumpy sphere (2,562 vertices) -> its twisted copy, the p2p map recovered from the TRUE
+    functional map at k = 60: nearest neighbours in the spectral embedding alone miss 19.5 % of
+    the vertices (mean geodesic error 0.0035 of sqrt(area)); with the positions of the deformed
+    target (k_smooth 20) 11.9 % (0.0022), measured."""
+    vertices, faces = bumpy_sphere(subdivisions=4)
+    source, basis_source = maps.unit_area_basis(vertices, faces, 60)
+    target, basis_target = maps.unit_area_basis(bent(vertices), faces, 60)
+    identity = np.arange(vertices.shape[0])
+    fmap = maps.p2p_to_fmap(basis_source, basis_target, identity)
+    spectral = maps.fmap_to_p2p(fmap, basis_source, basis_target)
+    refined = maps.deformation_refined_p2p(spectral, fmap, source, target, basis_source, basis_target, k_smooth=20)
+    error_spectral = maps.geodesic_map_error(source, faces, spectral, identity, n_samples=None)
+    error_refined = maps.geodesic_map_error(source, faces, refined, identity, n_samples=None)
+    assert (spectral != identity).mean() > 0.15  # the case is not trivial
+    assert error_refined < 0.75 * error_spectral
+    assert (refined != identity).mean() < 0.75 * (spectral != identity).mean()
+
+
+def test_deformation_refinement_bad_inputs(bumpy):
+    vertices, faces, basis = bumpy
+    identity = np.arange(vertices.shape[0])
+    fmap = maps.p2p_to_fmap(basis, basis, identity)
+    with pytest.raises(ValueError, match="vertices_target must be"):
+        maps.deformation_refined_p2p(identity, fmap, vertices, vertices[:-1], basis, basis)
+    with pytest.raises(ValueError, match="k_smooth must be in 1..30"):
+        maps.deformation_refined_p2p(identity, fmap, vertices, vertices, basis, basis, k_smooth=31)
+    with pytest.raises(ValueError, match="weight > 0"):
+        maps.deformation_refined_p2p(identity, fmap, vertices, vertices, basis, basis, k_smooth=10, weight=0.0)
+    with pytest.raises(ValueError, match="one entry per target vertex"):
+        maps.deformation_refined_p2p(identity[:-1], fmap, vertices, vertices, basis, basis)
+
+
 # --------------------------------------------------------------------------- real data
 
 
@@ -192,6 +246,12 @@ def test_unsupervised_horse_map_geodesic_error(horse):
     # the error is scale free: the same map on the mesh scaled by 3 gives the same number
     scaled = maps.geodesic_map_error(3.0 * source, faces, result.p2p, identity, n_samples=500)
     assert scaled == pytest.approx(error, rel=1e-6)
+    # the deformation refinement (50 eigenfunctions, weight 1) after ZoomOut: measured 0.0073 (0.63 x)
+    deformed = maps.unsupervised_p2p_map(vertices[0], faces, vertices[20], faces, deform_k=50)
+    error_deformed = maps.geodesic_map_error(source, faces, deformed.p2p, identity, n_samples=500)
+    print(f"  + deformation refinement: {error_deformed:.4f}")
+    assert error_deformed < 0.8 * error
+    np.testing.assert_allclose(deformed.fmap, maps.p2p_to_fmap(deformed.basis_source, deformed.basis_target, deformed.p2p))
 
 
 def test_extrinsic_map_without_refinement(bumpy):

@@ -276,6 +276,11 @@ def test_the_fine_maps_cclb_ae_differs_from_the_unsupervised_one_only_in_its_fra
     assert kwargs.pop("frame_map_params") == {}
     assert fine_kwargs == kwargs
     assert config_hash(fine, "train") != config_hash(default, "train")
+    deformed = compose_config(["experiment=table_8_8_fine_maps_reduced", "model=cclb_ae_unsupervised_deformed_maps"])
+    deformed_kwargs = model_kwargs(deformed)
+    assert deformed_kwargs.pop("frame_map_params") == {"k_final": 300, "zoomout_samples": 4000,
+                                                       "deform_k": 50, "deform_weight": 1.0}
+    assert deformed_kwargs == kwargs
 
 
 def test_the_fine_maps_table_shares_the_unsupervised_schedule_tables_runs():

@@ -43,7 +43,11 @@ COLLECTION_CACHE_VERSION = 1
 # the keyword arguments of meshae.correspondence.maps.unsupervised_p2p_map
 DEFAULT_MAP_PARAMS: dict[str, Any] = {"k_init": 30, "k_final": 100, "descriptors": "wks", "n_descr": 100,
                                       "descr_step": 5, "zoomout_step": 5, "zoomout_samples": 2000,
-                                      "init": "descriptors", "refine": True}
+                                      "init": "descriptors", "refine": True,
+                                      "deform_k": None, "deform_weight": 1.0, "deform_iterations": 1}
+# settings added after maps were cached: left out of the cache keys while at these defaults, so
+# that the maps (and CCLBs) computed before them keep their keys
+LATER_MAP_PARAMS: dict[str, Any] = {"deform_k": None, "deform_weight": 1.0, "deform_iterations": 1}
 
 
 @dataclass(frozen=True)
@@ -79,11 +83,23 @@ def _map_settings(map_params: Mapping[str, Any] | None) -> dict[str, Any]:
     return {**DEFAULT_MAP_PARAMS, **dict(map_params or {})}
 
 
+def _keyed_settings(params: Mapping[str, Any]) -> dict[str, Any]:
+    """``params`` as they enter cache keys: the :data:`LATER_MAP_PARAMS` at their defaults left out."""
+    return {key: value for key, value in params.items()
+            if not (key in LATER_MAP_PARAMS and value == LATER_MAP_PARAMS[key])}
+
+
+def template_map_key(source: CollectionShape, target: CollectionShape, map_params: Mapping[str, Any] | None = None) -> str:
+    """The cache key of :func:`template_map`: both meshes' content and the map settings."""
+    params = _keyed_settings(_map_settings(map_params))
+    return content_hash(source.vertices, source.faces, target.vertices, target.faces,
+                        params={**params, "version": COLLECTION_CACHE_VERSION})
+
+
 def template_map(source: CollectionShape, target: CollectionShape, map_params: Mapping[str, Any] | None = None) -> np.ndarray:
     """Unsupervised ``p2p_st`` (one source vertex per target vertex), cached on disk."""
     params = _map_settings(map_params)
-    key = content_hash(source.vertices, source.faces, target.vertices, target.faces,
-                       params={**params, "version": COLLECTION_CACHE_VERSION})
+    key = template_map_key(source, target, params)
 
     def compute() -> dict[str, np.ndarray]:
         began = time.perf_counter()
@@ -117,7 +133,7 @@ def collection_cclb(shapes: Sequence[CollectionShape], k1: int, k2: int,
         raise ValueError(f"collection_cclb: duplicate keys in {[shape.key for shape in shapes]}")
     params = _map_settings(map_params)
     key = content_hash(*[array for shape in shapes for array in (shape.vertices, shape.faces)],
-                       params={"keys": [s.key for s in shapes], "k1": k1, "k2": k2, "maps": params,
+                       params={"keys": [s.key for s in shapes], "k1": k1, "k2": k2, "maps": _keyed_settings(params),
                                "version": COLLECTION_CACHE_VERSION})
 
     def compute() -> dict[str, np.ndarray]:

@@ -60,6 +60,7 @@ __all__ = [
     "farthest_point_sampling",
     "zoomout",
     "extrinsic_p2p",
+    "deformation_refined_p2p",
     "unsupervised_p2p_map",
     "geodesic_map_error",
 ]
@@ -439,6 +440,83 @@ def _sample_indices(indices: Any, basis: SpectralBasis, name: str) -> np.ndarray
     return indices
 
 
+# --------------------------------------------------------------------------- deformation refinement
+
+
+def deformation_refined_p2p(
+    p2p: Any,
+    fmap: Any,
+    vertices_source: Any,
+    vertices_target: Any,
+    basis_source: SpectralBasis,
+    basis_target: SpectralBasis,
+    k_smooth: int = 50,
+    weight: float = 1.0,
+    iterations: int = 1,
+) -> np.ndarray:
+    """Refine ``p2p_st`` by nearest neighbours in spectral coordinates *and* positions of the
+    target deformed by the map's own smooth displacement.
+
+    A spectral nearest-neighbour step (:func:`fmap_to_p2p`, ZoomOut's last one) matches each
+    target vertex to the source vertex of closest transported eigenfunction values; where
+    eigenfunctions of close eigenvalues mix, nearby but wrong vertices tie. Positions break the
+    tie once the target is moved onto the source: the displacement ``V_s[p2p] - V_t`` of the
+    current map, projected onto the target's first ``k_smooth`` eigenfunctions (a spectral
+    low-pass, ``Phi Phi^T M d``), keeps the pose change and drops the map's local errors. Each
+    iteration then matches the rows ``[Phi_t, w (V_t + d_smooth)]`` to ``[Phi_s C_st^T, w V_s]``,
+    with ``w = weight * median spectral offset / median residual position offset`` of the current
+    matches, so that both parts count alike at ``weight = 1``.
+
+    This is one step of the product-space alignment of Smooth Shells [ELC20] (spectral and
+    Cartesian coordinates, a deformation in the low eigenfunctions) without its coarse-to-fine
+    schedule; pyFM's refinements (ICP, ZoomOut) are purely spectral, hence by hand. Vertex
+    positions must be posed alike and normalized alike (:func:`unit_area_basis`), as in
+    :func:`unsupervised_p2p_map`. Measured on the GALLOP horse: frame 0 -> 20 after ZoomOut to
+    k = 100, mean geodesic error 0.0116 -> 0.0073 (of sqrt(area)); three test frames mapped to
+    their template, RecErr of the targets Pi V 4.33 -> 2.18 after ZoomOut to k = 100 and
+    2.69 -> 1.95 after k = 300 (``k_smooth`` 50; ``weight`` 0.5 / 1 / 2 / 3: 2.27 / 1.95 / 2.04 /
+    2.20; ``k_smooth`` 20 / 100: 2.33 / 2.43; three iterations at weight 2: 2.42, the error
+    compounds; benchmarks/bench_map_target_floor.py). A map that is exact between identical
+    meshes stays exact (zero displacement, zero offsets).
+
+    Returns the refined ``p2p_st`` (``(n_t,)``, values in the source).
+    """
+    basis_source, basis_target = normalize_basis(basis_source), normalize_basis(basis_target)
+    fmap = _check_fmap(fmap, basis_source, basis_target)
+    source = _check_vertices(vertices_source, basis_source, "vertices_source")
+    target = _check_vertices(vertices_target, basis_target, "vertices_target")
+    p2p = check_p2p(p2p, target.shape[0], source.shape[0])
+    if not 1 <= k_smooth <= basis_target.k:
+        raise ValueError(f"k_smooth must be in 1..{basis_target.k} (the target's eigenpairs), got {k_smooth}")
+    if weight <= 0 or iterations < 1:
+        raise ValueError(f"need weight > 0 and iterations >= 1, got weight={weight}, iterations={iterations}")
+    k_target, k_source = fmap.shape
+    spectral_source = basis_source.evecs[:, :k_source] @ fmap.T
+    spectral_target = basis_target.evecs[:, :k_target]
+    low = basis_target.evecs[:, :k_smooth]
+    for _ in range(iterations):
+        deformed = target + low @ (low.T @ (basis_target.mass[:, None] * (source[p2p] - target)))
+        scale = weight * _position_weight(spectral_source[p2p] - spectral_target, source[p2p] - deformed)
+        p2p = nearest_neighbors(np.hstack([spectral_source, scale * source]),
+                                np.hstack([spectral_target, scale * deformed]))
+    return p2p
+
+
+def _position_weight(spectral_offsets: np.ndarray, position_offsets: np.ndarray) -> float:
+    """``median |spectral offset| / median |position offset|``; 1 where either vanishes (an
+    exact map: any weight keeps it)."""
+    spectral = float(np.median(np.linalg.norm(spectral_offsets, axis=1)))
+    position = float(np.median(np.linalg.norm(position_offsets, axis=1)))
+    return spectral / position if spectral > 0 and position > 0 else 1.0
+
+
+def _check_vertices(vertices: Any, basis: SpectralBasis, name: str) -> np.ndarray:
+    vertices = np.asarray(vertices, dtype=np.float64)
+    if vertices.shape != (basis.evecs.shape[0], 3):
+        raise ValueError(f"{name} must be ({basis.evecs.shape[0]}, 3) like its basis, got {vertices.shape}")
+    return vertices
+
+
 # --------------------------------------------------------------------------- the pipeline
 
 
@@ -507,6 +585,9 @@ def unsupervised_p2p_map(
     weights: FmapWeights = FmapWeights(),
     init: str = "descriptors",
     refine: bool = True,
+    deform_k: int | None = None,
+    deform_weight: float = 1.0,
+    deform_iterations: int = 1,
     kind: str = "robust",
     cache: bool = True,
 ) -> UnsupervisedMap:
@@ -534,6 +615,10 @@ def unsupervised_p2p_map(
     0.012-0.015 with 1,000-3,000 samples against 0.0135 on all vertices, 0.5 s against 7 s of
     ZoomOut; camel -> elephant on all vertices takes 215 s (benchmarks/bench_correspondence.py).
 
+    ``deform_k`` (default ``None``: off) finishes with :func:`deformation_refined_p2p`
+    (``k_smooth=deform_k``, ``weight=deform_weight``, ``iterations=deform_iterations``) on the
+    normalized vertices, and the returned ``C_12`` is that p2p map's.
+
     Returns ``p2p_12`` (one entry per vertex of mesh 2, valued in mesh 1) and ``C_12`` (functions
     on mesh 1 -> mesh 2); see :class:`UnsupervisedMap`.
     """
@@ -557,12 +642,16 @@ def unsupervised_p2p_map(
     if not refine:
         p2p = fmap_to_p2p(fmap_init, basis_1, basis_2) if p2p_init is None else p2p_init
         fmap = p2p_to_fmap(basis_1, basis_2, p2p)
-        return UnsupervisedMap(p2p=p2p, fmap=fmap, basis_source=basis_1, basis_target=basis_2, fmap_init=fmap_init)
-    samples = None
-    if zoomout_samples is not None:
-        samples = (farthest_point_sampling(V1n, zoomout_samples), farthest_point_sampling(V2n, zoomout_samples))
-    fmap = zoomout(fmap_init, basis_1, basis_2, k_final, step=zoomout_step, samples=samples)
-    p2p = fmap_to_p2p(fmap, basis_1, basis_2)
+    else:
+        samples = None
+        if zoomout_samples is not None:
+            samples = (farthest_point_sampling(V1n, zoomout_samples), farthest_point_sampling(V2n, zoomout_samples))
+        fmap = zoomout(fmap_init, basis_1, basis_2, k_final, step=zoomout_step, samples=samples)
+        p2p = fmap_to_p2p(fmap, basis_1, basis_2)
+    if deform_k is not None:
+        p2p = deformation_refined_p2p(p2p, fmap, V1n, V2n, basis_1, basis_2, k_smooth=deform_k,
+                                      weight=deform_weight, iterations=deform_iterations)
+        fmap = p2p_to_fmap(basis_1, basis_2, p2p)
     return UnsupervisedMap(p2p=p2p, fmap=fmap, basis_source=basis_1, basis_target=basis_2, fmap_init=fmap_init)
 
 

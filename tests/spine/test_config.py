@@ -288,3 +288,7 @@ def test_the_fine_maps_table_shares_the_unsupervised_schedule_tables_runs():
         here = compose_config(["experiment=table_8_8_fine_maps_reduced", f"model={model}"])
         there = compose_config(["experiment=table_8_8_unsupervised_schedule_reduced", f"model={model}"])
         assert config_hash(here, "train") == config_hash(there, "train")
+    for model in ("cclb_ae_unsupervised", "cclb_ae_unsupervised_deformed_maps"):
+        here = compose_config(["experiment=table_8_8_deformed_maps_reduced", f"model={model}"])
+        there = compose_config(["experiment=table_8_8_fine_maps_reduced", f"model={model}"])
+        assert config_hash(here, "train") == config_hash(there, "train")

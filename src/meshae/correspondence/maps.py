@@ -471,13 +471,15 @@ def deformation_refined_p2p(
     Lähner, Cremers, CVPR 2020: spectral and Cartesian coordinates, a deformation in the low
     eigenfunctions) without its coarse-to-fine schedule; pyFM's refinements (ICP, ZoomOut) are
     purely spectral, hence by hand. Vertex positions must be posed alike and normalized alike
-    (:func:`unit_area_basis`), as in :func:`unsupervised_p2p_map`. Measured on the GALLOP horse: frame 0 -> 20 after ZoomOut to
-    k = 100, mean geodesic error 0.0116 -> 0.0073 (of sqrt(area)); three test frames mapped to
-    their template, RecErr of the targets Pi V 4.33 -> 2.18 after ZoomOut to k = 100 and
-    2.69 -> 1.95 after k = 300 (``k_smooth`` 50; ``weight`` 0.5 / 1 / 2 / 3: 2.27 / 1.95 / 2.04 /
-    2.20; ``k_smooth`` 20 / 100: 2.33 / 2.43; three iterations at weight 2: 2.42, the error
-    compounds; benchmarks/bench_map_target_floor.py); the unsupervised CCLB-AE trained on such
-    maps (Table 8.8, 48 epochs) ends at 2.81 / 2.68 / 2.42 against 3.28 / 3.34 / 3.28 (seeds 0-2). A map
+    (:func:`unit_area_basis`), as in :func:`unsupervised_p2p_map`.
+
+    Measured on the GALLOP horse: frame 0 -> 20 after ZoomOut to k = 100, mean geodesic error
+    0.0116 -> 0.0073 (of sqrt(area)); three test frames mapped to their template, RecErr of the
+    targets Pi V 4.33 -> 2.18 after ZoomOut to k = 100 and 2.69 -> 1.95 after k = 300
+    (``k_smooth`` 50; ``weight`` 0.5 / 1 / 2 / 3: 2.27 / 1.95 / 2.04 / 2.20; ``k_smooth`` 20 / 100:
+    2.33 / 2.43; three iterations at weight 2: 2.42, the error compounds;
+    benchmarks/bench_map_target_floor.py); the unsupervised CCLB-AE trained on such maps
+    (Table 8.8, 48 epochs) ends at 2.81 / 2.68 / 2.42 against 3.28 / 3.34 / 3.28 (seeds 0-2). A map
     that is exact between identical meshes stays exact (zero displacement, zero offsets).
 
     Returns the refined ``p2p_st`` (``(n_t,)``, values in the source).

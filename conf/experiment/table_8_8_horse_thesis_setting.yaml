@@ -4,7 +4,9 @@
 # after epochs 55 and 110, dropout 0.5, L = L1 + 10 L2, the estimated maps (descriptors + ZoomOut),
 # the test RecErr every 10 epochs. It answers what table_8_8_unsupervised_schedule_reduced (48
 # epochs: 3.28) could only bound: does the gap to the thesis's 1.2 close at the thesis's length?
-# `snakemake -c2 table_8_8_horse_thesis_setting` (~75 min at ~30 s per epoch on a fast 2-core host).
+# Beside it the same training with the deformation-refined frame maps (cclb_ae_unsupervised_deformed_maps,
+# 2.64 against 3.30 over three seeds at 48 epochs): does that gain hold at the thesis's length?
+# `snakemake -c2 table_8_8_horse_thesis_setting` (~75 min per model at ~30 s per epoch on a fast 2-core host).
 defaults:
   - table_8_8
   - _self_
@@ -13,9 +15,9 @@ model:
     test_every: 10
 table:
   name: table_8_8_horse_thesis_setting
-  title: "Table 8.8's unsupervised CCLB-AE on the GALLOP horse at the thesis's 150 epochs and schedule (1 seed)"
+  title: "Table 8.8's unsupervised CCLB-AE on the GALLOP horse at the thesis's 150 epochs and schedule, default and deformation-refined frame maps (1 seed)"
   datasets: [gallop_horse]
-  models: [cclb_ae_unsupervised]
+  models: [cclb_ae_unsupervised, cclb_ae_unsupervised_deformed_maps]
   seeds: [0]
   columns: [horse]
   notes:

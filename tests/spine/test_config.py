@@ -281,6 +281,11 @@ def test_the_fine_maps_cclb_ae_differs_from_the_unsupervised_one_only_in_its_fra
     assert deformed_kwargs.pop("frame_map_params") == {"k_final": 300, "zoomout_samples": 4000,
                                                        "deform_k": 50, "deform_weight": 1.0}
     assert deformed_kwargs == kwargs
+    cheap = compose_config(["experiment=table_8_8_deformed_maps_reduced", "model=cclb_ae_unsupervised_deformed_k100_maps"])
+    cheap_kwargs = model_kwargs(cheap)
+    assert cheap_kwargs.pop("frame_map_params") == {"deform_k": 50, "deform_weight": 1.0}
+    assert cheap_kwargs == kwargs
+    assert config_hash(cheap, "train") not in {config_hash(fine, "train"), config_hash(default, "train")}
 
 
 def test_the_fine_maps_table_shares_the_unsupervised_schedule_tables_runs():

@@ -249,7 +249,7 @@ def test_a_single_shape_gets_its_first_eigenfunctions_as_cclb():
 
 
 def test_map_settings_added_later_keep_the_cached_maps_keys():
-    """The deformation refinement's settings enter the maps' cache keys only when set: maps cached
+    """The deformation refinement's settings and the samples' seed enter the maps' cache keys only when set: maps cached
     before them (keys of the original nine settings) are found again."""
     from meshae.utils.cache import content_hash
     from meshae.correspondence.collection import CollectionShape, template_map_key
@@ -261,6 +261,8 @@ def test_map_settings_added_later_keep_the_cached_maps_keys():
                 "zoomout_step": 5, "zoomout_samples": 2000, "init": "descriptors", "refine": True, "version": 1}
     key = content_hash(vertices, faces, vertices, faces, params=original)
     assert template_map_key(shape, shape) == key
-    assert template_map_key(shape, shape, {"deform_k": None, "deform_weight": 1.0, "deform_iterations": 1}) == key
+    assert template_map_key(shape, shape, {"deform_k": None, "deform_weight": 1.0, "deform_iterations": 1,
+                                           "sample_seed": 0}) == key
+    assert template_map_key(shape, shape, {"sample_seed": 1}) != key
     assert template_map_key(shape, shape, {"deform_k": 50}) != key
     assert template_map_key(shape, shape, {"deform_k": 50}) != template_map_key(shape, shape, {"deform_k": 50, "deform_weight": 2.0})

@@ -175,6 +175,26 @@ def test_deformation_refinement_keeps_an_exact_map(bumpy):
     np.testing.assert_array_equal(result.p2p, perm)
 
 
+def test_the_zoomout_samples_follow_sample_seed(bumpy, monkeypatch):
+    """Both meshes' farthest-point samples start from the vertex ``sample_seed`` draws (default 0,
+    the maps cached before the option existed), and on 200 of 642 vertices the map depends on it."""
+    vertices, faces, _ = bumpy
+    vertices_2, faces_2, perm = permuted(vertices, faces)
+    sampling, seeds = maps.farthest_point_sampling, []
+
+    def spy(points, n_samples, seed=0):
+        seeds.append(seed)
+        return sampling(points, n_samples, seed=seed)
+
+    monkeypatch.setattr(maps, "farthest_point_sampling", spy)
+    found = [maps.unsupervised_p2p_map(vertices, faces, vertices_2, faces_2, k_init=10, k_final=30, init="extrinsic",
+                                       zoomout_samples=200, sample_seed=seed).p2p for seed in (0, 7)]
+    assert seeds == [0, 0, 7, 7]
+    assert min((p2p == perm).mean() for p2p in found) > 0.9  # measured 0.970 and 0.936
+    assert (found[0] != found[1]).mean() > 0.02  # measured 0.093: the seed is not a no-op
+    assert not np.array_equal(sampling(vertices, 200, seed=0), sampling(vertices, 200, seed=7))
+
+
 def test_deformation_refinement_resolves_the_spectral_ties():
     """Bumpy sphere (2,562 vertices) -> its twisted copy, the p2p map recovered from the TRUE
     functional map at k = 60: nearest neighbours in the spectral embedding alone miss 19.5 % of

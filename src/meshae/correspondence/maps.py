@@ -591,6 +591,7 @@ def unsupervised_p2p_map(
     deform_k: int | None = None,
     deform_weight: float = 1.0,
     deform_iterations: int = 1,
+    sample_seed: int = 0,
     kind: str = "robust",
     cache: bool = True,
 ) -> UnsupervisedMap:
@@ -617,6 +618,9 @@ def unsupervised_p2p_map(
     Subsampled ZoomOut is as accurate here and far faster: horse frame 0 -> 20, geodesic error
     0.012-0.015 with 1,000-3,000 samples against 0.0135 on all vertices, 0.5 s against 7 s of
     ZoomOut; camel -> elephant on all vertices takes 215 s (benchmarks/bench_correspondence.py).
+    The samples start from a random vertex drawn with ``sample_seed`` (:func:`farthest_point_sampling`);
+    the map's error depends on it (one horse frame's targets moved by up to 40 % between seeds), so
+    a second seed is how to tell a map setting's gain from the sampling's luck.
 
     ``deform_k`` (default ``None``: off) finishes with :func:`deformation_refined_p2p`
     (``k_smooth=deform_k``, ``weight=deform_weight``, ``iterations=deform_iterations``) on the
@@ -648,7 +652,8 @@ def unsupervised_p2p_map(
     else:
         samples = None
         if zoomout_samples is not None:
-            samples = (farthest_point_sampling(V1n, zoomout_samples), farthest_point_sampling(V2n, zoomout_samples))
+            samples = (farthest_point_sampling(V1n, zoomout_samples, seed=sample_seed),
+                       farthest_point_sampling(V2n, zoomout_samples, seed=sample_seed))
         fmap = zoomout(fmap_init, basis_1, basis_2, k_final, step=zoomout_step, samples=samples)
         p2p = fmap_to_p2p(fmap, basis_1, basis_2)
     if deform_k is not None:

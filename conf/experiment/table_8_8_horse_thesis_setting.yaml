@@ -22,4 +22,5 @@ table:
   columns: [horse]
   notes:
     - "The thesis's setting for one seed (the thesis: 3) and one animal: 150 epochs (34 training frames, one per step: 5,100 steps), lr 1e-3 decayed x0.7 after epochs 55 and 110, Adam beta2 = 0.99, dropout 0.5, lambda_rec = 10. Test curve in run.json (test_rec_err_history), MLflow (test_rec_err) and figures/loss_curve.png where the run trained under this table; the run of 2026-12-22 trained under table_8_8 (before a shared run went to the table asking for a curve) and its curve comes from its 10-epoch checkpoints (README)."
+    - "cclb_ae_unsupervised_deformed_maps: the same training with the frame maps of ZoomOut to k = 300 ended by the deformation refinement (meshae.correspondence.maps.deformation_refined_p2p; their targets Pi V lie 3.05 / 2.40 from the true train / test meshes against the default maps' 5.03 / 4.70). Seed 0 (2026-12-24): 2.62 against the default maps' 3.22 (2026-12-22)."
     - "RecErr, eq. (8.1), on the irregular test meshes in [-1, 1], measured vertex by vertex against the true mesh although training saw only the estimated maps. Thesis: 1.2 +- 0.1 (Table 8.8); per-animal PCA on the horse: 0.069."

@@ -197,6 +197,8 @@ def test_a_new_shared_run_trains_under_the_table_that_asks_for_the_densest_test_
 def test_a_run_spec_carries_its_tables_test_every():
     from meshae.run.config import run_plan
 
-    (spec,) = run_plan("table_8_8_horse_thesis_setting")
-    (shared,) = [s for s in run_plan("table_8_8") if (s.dataset, s.model, s.seed) == (spec.dataset, spec.model, spec.seed)]
-    assert spec.run_key == shared.run_key and (spec.test_every, shared.test_every) == (10, 0)
+    default, deformed = run_plan("table_8_8_horse_thesis_setting")
+    assert (default.model, deformed.model) == ("cclb_ae_unsupervised", "cclb_ae_unsupervised_deformed_maps")
+    (shared,) = [s for s in run_plan("table_8_8") if (s.dataset, s.model, s.seed) == (default.dataset, default.model, default.seed)]
+    assert default.run_key == shared.run_key and (default.test_every, shared.test_every) == (10, 0)
+    assert deformed.test_every == 10 and deformed.run_key != default.run_key

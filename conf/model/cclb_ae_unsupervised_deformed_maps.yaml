@@ -7,8 +7,10 @@
 # weight 1: 2.33 / 1.95 / 2.43; three iterations at weight 2: 2.42; benchmarks/bench_map_target_floor.py).
 # All frames (train / test): 3.05 / 2.40 against ZoomOut-to-300's 3.98 / 3.49. The model at 48
 # epochs (table_8_8_deformed_maps_reduced): 2.81 / 2.68 / 2.42 (seeds 0 / 1 / 2) against the default
-# maps' 3.28 / 3.34 / 3.28 (means 2.64 against 3.30). After ZoomOut to k = 100 the refinement does as well on the
-# targets (2.98 / 2.39, a quarter of the time per frame); no model trained on those yet.
+# maps' 3.28 / 3.34 / 3.28 (means 2.64 against 3.30); at the thesis's 150 epochs (seed 0,
+# table_8_8_horse_thesis_setting) 2.62 against 3.22. After ZoomOut to k = 100 the refinement does as
+# well on the targets (2.98 / 2.39, a quarter of the time per frame), the model less well
+# (cclb_ae_unsupervised_deformed_k100_maps: 3.13 / 2.78, seeds 0 / 1).
 defaults:
   - cclb_ae_unsupervised_fine_maps
   - _self_

@@ -249,8 +249,8 @@ def test_a_single_shape_gets_its_first_eigenfunctions_as_cclb():
 
 
 def test_map_settings_added_later_keep_the_cached_maps_keys():
-    """The deformation refinement's settings and the samples' seed enter the maps' cache keys only when set: maps cached
-    before them (keys of the original nine settings) are found again."""
+    """The deformation refinement's settings and the samples' seed enter the maps' cache keys only
+    when set: maps cached before them (keys of the original nine settings) are found again."""
     from meshae.utils.cache import content_hash
     from meshae.correspondence.collection import CollectionShape, template_map_key
 

@@ -469,9 +469,10 @@ def deformation_refined_p2p(
 
     This is one step of the product-space alignment of Smooth Shells [ELC20] (Eisenberger,
     Lähner, Cremers, CVPR 2020: spectral and Cartesian coordinates, a deformation in the low
-    eigenfunctions) without its coarse-to-fine schedule; pyFM's refinements (ICP, ZoomOut) are
-    purely spectral, hence by hand. Vertex positions must be posed alike and normalized alike
-    (:func:`unit_area_basis`), as in :func:`unsupervised_p2p_map`.
+    eigenfunctions) without its coarse-to-fine schedule, which measured worse here (10 -> 25 -> 50
+    eigenfunctions: 2.67 against one step's 2.18, benchmarks/bench_deformation_schedule.py);
+    pyFM's refinements (ICP, ZoomOut) are purely spectral, hence by hand. Vertex positions must be
+    posed alike and normalized alike (:func:`unit_area_basis`), as in :func:`unsupervised_p2p_map`.
 
     Measured on the GALLOP horse: frame 0 -> 20 after ZoomOut to k = 100, mean geodesic error
     0.0116 -> 0.0073 (of sqrt(area)); three test frames mapped to their template, RecErr of the
@@ -619,8 +620,8 @@ def unsupervised_p2p_map(
     0.012-0.015 with 1,000-3,000 samples against 0.0135 on all vertices, 0.5 s against 7 s of
     ZoomOut; camel -> elephant on all vertices takes 215 s (benchmarks/bench_correspondence.py).
     The samples start from a random vertex drawn with ``sample_seed`` (:func:`farthest_point_sampling`);
-    the map's error depends on it (one horse frame's targets moved by up to 40 % between seeds), so
-    a second seed is how to tell a map setting's gain from the sampling's luck.
+    the map's error depends on it (three horse test frames' targets 4.33 / 4.61 / 4.63 for seeds
+    0 / 1 / 2, one frame's by up to 40 %), so a second seed tells a setting's gain from luck.
 
     ``deform_k`` (default ``None``: off) finishes with :func:`deformation_refined_p2p`
     (``k_smooth=deform_k``, ``weight=deform_weight``, ``iterations=deform_iterations``) on the

@@ -288,3 +288,30 @@ def test_extrinsic_map_without_refinement(bumpy):
     np.testing.assert_array_equal(refined.p2p, perm)
     with pytest.raises(ValueError, match="unknown init"):
         maps.unsupervised_p2p_map(vertices, faces, vertices_2, faces_2, k_final=30, init="guess")
+
+
+def test_xyz_descriptors_are_validated(bumpy):
+    vertices, faces, _ = bumpy
+    with pytest.raises(ValueError, match="xyz_descriptors must be >= 0"):
+        maps.unsupervised_p2p_map(vertices, faces, vertices, faces, k_init=10, k_final=30, xyz_descriptors=-1)
+    with pytest.raises(ValueError, match="needs init='descriptors'"):
+        maps.unsupervised_p2p_map(vertices, faces, vertices, faces, k_init=10, k_final=30, init="extrinsic",
+                                  xyz_descriptors=5)
+
+
+@pytest.mark.slow
+@pytest.mark.shared_data
+def test_the_coordinates_among_the_descriptors_stop_the_camels_leg_swaps(shared_data):
+    """GALLOP camel frame 0 -> 20: the intrinsic descriptors (WKS + orientation term) swap legs
+    (measured geodesic error 0.156, the wrong vertices on the legs); the unit-area coordinates
+    appended five times bring the map to 0.018, the spectral recovery's own floor (the true map
+    at 100 eigenvectors, recovered by nearest neighbours: 0.016)."""
+    with np.load(shared_data / "gallop" / "irregular" / "camel_gallop_derived.npz") as data:
+        vertices, faces = data["vertices"].astype(np.float64), data["faces"].astype(np.int64)
+    identity = np.arange(vertices.shape[1])
+    errors = [maps.geodesic_map_error(vertices[0], faces, maps.unsupervised_p2p_map(
+        vertices[0], faces, vertices[20], faces, xyz_descriptors=copies, cache=False).p2p, identity, n_samples=500)
+        for copies in (0, 5)]
+    print(f"camel 0 -> 20: geodesic error {errors[0]:.4f} intrinsic, {errors[1]:.4f} with the coordinates")
+    assert errors[0] > 0.1
+    assert errors[1] < 0.03

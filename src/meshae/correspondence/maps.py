@@ -593,6 +593,7 @@ def unsupervised_p2p_map(
     deform_weight: float = 1.0,
     deform_iterations: int = 1,
     sample_seed: int = 0,
+    xyz_descriptors: int = 0,
     kind: str = "robust",
     cache: bool = True,
 ) -> UnsupervisedMap:
@@ -602,7 +603,8 @@ def unsupervised_p2p_map(
     (:func:`spectral_basis`, ``kind``). The ``(k_init, k_init)`` initial map comes from
 
     * ``init="descriptors"`` (default, intrinsic): ``n_descr`` WKS (or HKS) descriptors, every
-      ``descr_step``-th kept, and :func:`descriptor_fmap` (pyFM's energies with ``weights``);
+      ``descr_step``-th kept, and :func:`descriptor_fmap` (pyFM's energies with ``weights``),
+      with the three normalized vertex coordinates appended ``xyz_descriptors`` times (see below);
     * ``init="extrinsic"``: nearest neighbours between the normalized vertex positions
       (:func:`extrinsic_p2p`), for shapes posed in one coordinate frame, as GALLOP's animals are.
       Between *different* animals the descriptor map fails (horse -> elephant: front/back
@@ -623,6 +625,17 @@ def unsupervised_p2p_map(
     the map's error depends on it (three horse test frames' targets 4.33 / 4.61 / 4.63 for seeds
     0 / 1 / 2, one frame's by up to 40 %), so a second seed tells a setting's gain from luck.
 
+    ``xyz_descriptors`` (default 0) appends copies of the unit-area, centred x, y, z columns to
+    the descriptors, each copy weighing as much as one WKS column in the descriptor and
+    commutativity energies: for collections posed in one coordinate frame (GALLOP's frames), a
+    signal that tells the legs apart, which WKS and the orientation term cannot. On the GALLOP
+    camel the intrinsic maps swap legs on most frames (geodesic error 0.151 over the 48 frames,
+    the horse's 0.013; frames 20 / 30 / 40 / 8: 0.156 / 0.214 / 0.075 / 0.15, the wrong vertices
+    on the legs), and 5 copies bring them to 0.018 / 0.020 / 0.020 / 0.021 — the floor of the
+    spectral recovery itself (the true map at 100 eigenvectors: 0.016-0.018); 1 copy fixes two
+    of the four. The learned maps of the thesis see the coordinates too (DISCO-AE's stage 1 is a
+    DiffusionNet on xyz).
+
     ``deform_k`` (default ``None``: off) finishes with :func:`deformation_refined_p2p`
     (``k_smooth=deform_k``, ``weight=deform_weight``, ``iterations=deform_iterations``) on the
     normalized vertices, and the returned ``C_12`` is that p2p map's.
@@ -634,6 +647,8 @@ def unsupervised_p2p_map(
         raise ValueError(f"need 1 <= k_init <= k_final, got k_init={k_init}, k_final={k_final}")
     if n_descr < 1 or descr_step < 1:
         raise ValueError(f"n_descr and descr_step must be >= 1, got {n_descr} and {descr_step}")
+    if xyz_descriptors < 0 or (xyz_descriptors and init != "descriptors"):
+        raise ValueError(f"xyz_descriptors must be >= 0 and needs init='descriptors', got {xyz_descriptors} with init={init!r}")
     if init not in ("descriptors", "extrinsic"):
         raise ValueError(f"unknown init {init!r}: use 'descriptors' or 'extrinsic'")
     V1n, basis_1 = unit_area_basis(V1, F1, k_final, kind, cache)
@@ -642,8 +657,8 @@ def unsupervised_p2p_map(
         p2p_init = extrinsic_p2p(V1n, V2n)
         fmap_init = p2p_to_fmap(basis_1, basis_2, p2p_init, k_source=k_init, k_target=k_init)
     else:
-        descr_1 = _descriptors(basis_1, descriptors, n_descr, descr_step)
-        descr_2 = _descriptors(basis_2, descriptors, n_descr, descr_step)
+        descr_1 = np.hstack([_descriptors(basis_1, descriptors, n_descr, descr_step)] + [V1n] * xyz_descriptors)
+        descr_2 = np.hstack([_descriptors(basis_2, descriptors, n_descr, descr_step)] + [V2n] * xyz_descriptors)
         meshes = ((V1n, np.asarray(F1)), (V2n, np.asarray(F2))) if weights.orient > 0 else None
         fmap_init = descriptor_fmap(basis_1, basis_2, descr_1, descr_2, k=k_init, weights=weights, meshes=meshes)
         p2p_init = None

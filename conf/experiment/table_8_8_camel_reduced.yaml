@@ -12,7 +12,7 @@ defaults:
   - _self_
 table:
   name: table_8_8_camel_reduced
-  title: "Table 8.8, REDUCED: unsupervised CCLB-AE, default and deformation-refined frame maps, GALLOP camel, 48 epochs, the 150-epoch schedule compressed 3.1x (1 seed)"
+  title: "Table 8.8, REDUCED: unsupervised CCLB-AE, coordinate-aware and default frame maps, GALLOP camel, 48 epochs, the 150-epoch schedule compressed 3.1x (1 seed)"
   datasets: [gallop_camel]
   columns: [camel]
   models: [cclb_ae_unsupervised_xyz_maps, cclb_ae_unsupervised]

@@ -15,7 +15,7 @@ table:
   title: "Table 8.8, REDUCED: unsupervised CCLB-AE, coordinate-aware and default frame maps, GALLOP camel, 48 epochs, the 150-epoch schedule compressed 3.1x (1 seed)"
   datasets: [gallop_camel]
   columns: [camel]
-  models: [cclb_ae_unsupervised_xyz_maps, cclb_ae_unsupervised]
+  models: [cclb_ae_unsupervised_xyz_reverse_maps, cclb_ae_unsupervised_xyz_maps, cclb_ae_unsupervised]
   seeds: [0]
   notes:
     - "REDUCED: 48 of 150 epochs (34 training frames, one per step), lr 1e-3 decayed x0.7 after epochs 18 and 36 (the thesis's schedule: after 55 and 110); Adam beta2 = 0.99, dropout 0.5, lambda_rec = 10; one seed; the camel only. Test curve in run.json (test_rec_err_history), MLflow (test_rec_err) and figures/loss_curve.png."

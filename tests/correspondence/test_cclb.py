@@ -262,8 +262,10 @@ def test_map_settings_added_later_keep_the_cached_maps_keys():
     key = content_hash(vertices, faces, vertices, faces, params=original)
     assert template_map_key(shape, shape) == key
     assert template_map_key(shape, shape, {"deform_k": None, "deform_weight": 1.0, "deform_iterations": 1,
-                                           "sample_seed": 0, "xyz_descriptors": 0}) == key
+                                           "sample_seed": 0, "xyz_descriptors": 0,
+                                           "reverse_zoomout": False}) == key
     assert template_map_key(shape, shape, {"sample_seed": 1}) != key
     assert template_map_key(shape, shape, {"xyz_descriptors": 5}) != key
+    assert template_map_key(shape, shape, {"reverse_zoomout": True}) != key
     assert template_map_key(shape, shape, {"deform_k": 50}) != key
     assert template_map_key(shape, shape, {"deform_k": 50}) != template_map_key(shape, shape, {"deform_k": 50, "deform_weight": 2.0})

@@ -297,6 +297,20 @@ def test_xyz_descriptors_are_validated(bumpy):
     with pytest.raises(ValueError, match="needs init='descriptors'"):
         maps.unsupervised_p2p_map(vertices, faces, vertices, faces, k_init=10, k_final=30, init="extrinsic",
                                   xyz_descriptors=5)
+    with pytest.raises(ValueError, match="reverse_zoomout needs refine=True"):
+        maps.unsupervised_p2p_map(vertices, faces, vertices, faces, k_init=10, k_final=30, refine=False,
+                                  reverse_zoomout=True)
+
+
+def test_the_reversed_zoomout_recovers_a_permutation(bumpy):
+    """The reversed ZoomOut, transposed back, is a map in the forward direction: between a mesh and
+    its renumbered copy it recovers the numbering from the descriptors, as the forward one does."""
+    vertices, faces, _ = bumpy
+    vertices_2, faces_2, perm = permuted(vertices, faces)
+    for reverse in (False, True):
+        result = maps.unsupervised_p2p_map(vertices, faces, vertices_2, faces_2, k_init=10, k_final=30,
+                                           zoomout_samples=None, reverse_zoomout=reverse, cache=False)
+        assert np.mean(result.p2p == perm) > 0.99, reverse
 
 
 @pytest.mark.slow
@@ -314,4 +328,21 @@ def test_the_coordinates_among_the_descriptors_stop_the_camels_leg_swaps(shared_
         for copies in (0, 5)]
     print(f"camel 0 -> 20: geodesic error {errors[0]:.4f} intrinsic, {errors[1]:.4f} with the coordinates")
     assert errors[0] > 0.1
+    assert errors[1] < 0.03
+
+
+@pytest.mark.slow
+@pytest.mark.shared_data
+def test_the_reversed_zoomout_mends_the_camels_stuck_frames(shared_data):
+    """GALLOP camel frame 4 -> template (frame 0), coordinates among the descriptors: the forward
+    ZoomOut stays at a geodesic error of 0.084 (measured), the template -> frame ZoomOut transposed
+    back reaches 0.020, the floor of the spectral recovery."""
+    with np.load(shared_data / "gallop" / "irregular" / "camel_gallop_derived.npz") as data:
+        vertices, faces = data["vertices"].astype(np.float64), data["faces"].astype(np.int64)
+    identity = np.arange(vertices.shape[1])
+    errors = [maps.geodesic_map_error(vertices[0], faces, maps.unsupervised_p2p_map(
+        vertices[4], faces, vertices[0], faces, xyz_descriptors=5, reverse_zoomout=reverse, cache=False).p2p,
+        identity, n_samples=500) for reverse in (False, True)]
+    print(f"camel 4 -> 0: geodesic error {errors[0]:.4f} forward ZoomOut, {errors[1]:.4f} reversed")
+    assert errors[0] > 0.06
     assert errors[1] < 0.03

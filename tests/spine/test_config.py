@@ -302,7 +302,8 @@ def test_the_fine_maps_table_shares_the_unsupervised_schedule_tables_runs():
 def test_the_camel_table_trains_as_the_horse_rows_on_the_camel_alone():
     from omegaconf import OmegaConf
 
-    for model in ("cclb_ae_unsupervised_xyz_maps", "cclb_ae_unsupervised", "cclb_ae_unsupervised_deformed_k100_maps"):
+    for model in ("cclb_ae_unsupervised_xyz_reverse_maps", "cclb_ae_unsupervised_xyz_maps", "cclb_ae_unsupervised",
+                  "cclb_ae_unsupervised_deformed_k100_maps"):
         camel = compose_config(["experiment=table_8_8_camel_reduced", f"model={model}", "dataset=gallop_camel"])
         horse = compose_config(["experiment=table_8_8_deformed_maps_reduced", f"model={model}"])
         assert OmegaConf.to_container(camel.model) == OmegaConf.to_container(horse.model)
@@ -311,4 +312,7 @@ def test_the_camel_table_trains_as_the_horse_rows_on_the_camel_alone():
         assert config_hash(camel, "train") != config_hash(horse, "train")
     table = compose_config(["experiment=table_8_8_camel_reduced"]).table
     assert list(table.datasets) == ["gallop_camel"] and list(table.seeds) == [0]
-    assert list(table.models) == ["cclb_ae_unsupervised_xyz_maps", "cclb_ae_unsupervised"]
+    assert list(table.models) == ["cclb_ae_unsupervised_xyz_reverse_maps", "cclb_ae_unsupervised_xyz_maps",
+                                  "cclb_ae_unsupervised"]
+    reverse = compose_config(["experiment=table_8_8_camel_reduced", "model=cclb_ae_unsupervised_xyz_reverse_maps"])
+    assert dict(reverse.model.frame_map_params) == {"xyz_descriptors": 5, "reverse_zoomout": True}

@@ -40,11 +40,11 @@ log = logging.getLogger(__name__)
 
 COLLECTION_CACHE_VERSION = 1
 # settings added after maps were cached (the deformation refinement, off; the samples' seed; the
-# coordinates among the descriptors, none): left
+# coordinates among the descriptors, none; the ZoomOut's direction, forward): left
 # out of the cache keys while at these defaults, so that the maps (and CCLBs) computed before them
 # keep their keys
 LATER_MAP_PARAMS: dict[str, Any] = {"deform_k": None, "deform_weight": 1.0, "deform_iterations": 1, "sample_seed": 0,
-                                      "xyz_descriptors": 0}
+                                      "xyz_descriptors": 0, "reverse_zoomout": False}
 # descriptors -> k_init map -> ZoomOut to k_final (the authors refine 50 -> 128 by ZoomOut);
 # the keyword arguments of meshae.correspondence.maps.unsupervised_p2p_map
 DEFAULT_MAP_PARAMS: dict[str, Any] = {"k_init": 30, "k_final": 100, "descriptors": "wks", "n_descr": 100,

@@ -594,6 +594,7 @@ def unsupervised_p2p_map(
     deform_iterations: int = 1,
     sample_seed: int = 0,
     xyz_descriptors: int = 0,
+    reverse_zoomout: bool = False,
     kind: str = "robust",
     cache: bool = True,
 ) -> UnsupervisedMap:
@@ -636,6 +637,15 @@ def unsupervised_p2p_map(
     of the four. The learned maps of the thesis see the coordinates too (DISCO-AE's stage 1 is a
     DiffusionNet on xyz).
 
+    ``reverse_zoomout`` (default ``False``) runs the ZoomOut from mesh 2 to mesh 1, started from
+    the transposed initial map, and transposes its result back (for M-orthonormal bases of two
+    near-isometric unit-area meshes ``C_21 ≈ C_12^T``). ZoomOut is not symmetric: its p2p step
+    gives every vertex of the *target* mesh its nearest source vertex in the spectral embedding.
+    On the GALLOP camel with the coordinates among the descriptors, frames 4 / 5 / 8 / 17 / 18 to
+    the template stay at a geodesic error of 0.08 (0.057 on frame 8) however many samples (2,000 /
+    6,000) or whichever seed, from equally good initial maps (0.12 both ways); the template -> frame
+    ZoomOut reaches 0.020 on them (frame 4: 0.0203 transposed, 0.0198 in its own direction).
+
     ``deform_k`` (default ``None``: off) finishes with :func:`deformation_refined_p2p`
     (``k_smooth=deform_k``, ``weight=deform_weight``, ``iterations=deform_iterations``) on the
     normalized vertices, and the returned ``C_12`` is that p2p map's.
@@ -651,6 +661,8 @@ def unsupervised_p2p_map(
         raise ValueError(f"xyz_descriptors must be >= 0 and needs init='descriptors', got {xyz_descriptors} with init={init!r}")
     if init not in ("descriptors", "extrinsic"):
         raise ValueError(f"unknown init {init!r}: use 'descriptors' or 'extrinsic'")
+    if reverse_zoomout and not refine:
+        raise ValueError("reverse_zoomout needs refine=True (it reverses the ZoomOut refinement)")
     V1n, basis_1 = unit_area_basis(V1, F1, k_final, kind, cache)
     V2n, basis_2 = unit_area_basis(V2, F2, k_final, kind, cache)
     if init == "extrinsic":
@@ -670,7 +682,11 @@ def unsupervised_p2p_map(
         if zoomout_samples is not None:
             samples = (farthest_point_sampling(V1n, zoomout_samples, seed=sample_seed),
                        farthest_point_sampling(V2n, zoomout_samples, seed=sample_seed))
-        fmap = zoomout(fmap_init, basis_1, basis_2, k_final, step=zoomout_step, samples=samples)
+        if reverse_zoomout:
+            fmap = zoomout(fmap_init.T, basis_2, basis_1, k_final, step=zoomout_step,
+                           samples=None if samples is None else samples[::-1]).T
+        else:
+            fmap = zoomout(fmap_init, basis_1, basis_2, k_final, step=zoomout_step, samples=samples)
         p2p = fmap_to_p2p(fmap, basis_1, basis_2)
     if deform_k is not None:
         p2p = deformation_refined_p2p(p2p, fmap, V1n, V2n, basis_1, basis_2, k_smooth=deform_k,

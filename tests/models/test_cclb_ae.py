@@ -161,6 +161,7 @@ def test_unsupervised_frame_maps_are_what_their_reported_error_measures(collecti
     errors = model.frame_map_errors(chosen, "ico", n_samples=n)
     assert errors["frames"] == 2
     assert errors["mean"] == pytest.approx(np.mean(expected)) and errors["max"] == pytest.approx(np.max(expected))
+    assert errors["per_frame"] == pytest.approx(expected, abs=1e-5)
 
 
 def test_oracle_maps_swap_in_the_true_map_for_exactly_the_named_part(collection):

@@ -268,13 +268,15 @@ class CCLBAutoencoder(MeshAutoencoder):
 
     def frame_map_errors(self, frames: torch.Tensor, key: str, n_samples: int = 500) -> dict[str, float]:
         """Quality of the unsupervised frame → template maps of frames ``(T, n, 3)`` of one sequence
-        against the true identity: mean geodesic error normalized by ``sqrt(area)`` (§5.3.3)."""
+        against the true identity: mean geodesic error normalized by ``sqrt(area)`` (§5.3.3), its
+        maximum, and each frame's (``per_frame``, in frame order: a bad frame shows by its index)."""
         from meshae.correspondence.maps import geodesic_map_error
 
         faces = self._templates[key].faces
         errors = [geodesic_map_error(vertices, faces, p2p, np.arange(vertices.shape[0]), n_samples=n_samples)
                   for vertices, p2p in self.frame_maps(frames, key)]
-        return {"mean": float(np.mean(errors)), "max": float(np.max(errors)), "frames": len(errors)}
+        return {"mean": float(np.mean(errors)), "max": float(np.max(errors)), "frames": len(errors),
+                "per_frame": [round(float(error), 5) for error in errors]}
 
     def _set_latent_basis(self, key: str, latent_basis: np.ndarray) -> None:
         template = self._templates[key]

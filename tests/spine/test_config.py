@@ -297,6 +297,12 @@ def test_the_fine_maps_table_shares_the_unsupervised_schedule_tables_runs():
         here = compose_config(["experiment=table_8_8_deformed_maps_reduced", f"model={model}"])
         there = compose_config(["experiment=table_8_8_fine_maps_reduced", f"model={model}"])
         assert config_hash(here, "train") == config_hash(there, "train")
+    reverse_table = ["experiment=table_8_8_reverse_maps_reduced"]
+    assert config_hash(compose_config([*reverse_table, "model=cclb_ae_unsupervised"]), "train") == config_hash(
+        compose_config(["experiment=table_8_8_deformed_maps_reduced", "model=cclb_ae_unsupervised"]), "train")
+    reverse = compose_config([*reverse_table, "model=cclb_ae_unsupervised_reverse_maps"])
+    assert dict(reverse.model.frame_map_params) == {"reverse_zoomout": True}
+    assert list(compose_config(reverse_table).table.models) == ["cclb_ae_unsupervised_reverse_maps", "cclb_ae_unsupervised"]
 
 
 def test_the_camel_table_trains_as_the_horse_rows_on_the_camel_alone():

@@ -40,6 +40,7 @@ MODEL_LABELS = {
     "cclb_ae_unsupervised_deformed_maps": "unsupervised CCLB-AE, ZoomOut to k = 300 + deformation refinement (ours)",
     "cclb_ae_unsupervised_deformed_k100_maps": "unsupervised CCLB-AE, ZoomOut to k = 100 + deformation refinement (ours)",
     "cclb_ae_unsupervised_xyz_maps": "unsupervised CCLB-AE, coordinates among the map descriptors (ours)",
+    "cclb_ae_unsupervised_reverse_maps": "unsupervised CCLB-AE, reversed ZoomOut (ours)",
     "cclb_ae_unsupervised_xyz_reverse_maps": "unsupervised CCLB-AE, coordinates among the descriptors + reversed ZoomOut (ours)",
     "cclb_ae_template_ops": "CCLB-AE (template operators)", "cclb_ae_beams": "CCLB-AE",
     "cclb_ae_torch_adam": "CCLB-AE, torch's Adam (beta2 = 0.999)",
@@ -54,7 +55,8 @@ THESIS_MODEL_IDS = {"cosma_spatial": "spatial_cosma", "cosma_spectral": "spectra
                     "cclb_ae_syn": "cclb_ae", "cclb_ae_unsupervised": "cclb_ae", "cclb_ae_template_ops": "cclb_ae",
                     "cclb_ae_beams": "cclb_ae", "cclb_ae_unsupervised_fine_maps": "cclb_ae",
                     "cclb_ae_unsupervised_deformed_maps": "cclb_ae", "cclb_ae_unsupervised_deformed_k100_maps": "cclb_ae",
-                    "cclb_ae_unsupervised_xyz_maps": "cclb_ae", "cclb_ae_unsupervised_xyz_reverse_maps": "cclb_ae"}
+                    "cclb_ae_unsupervised_xyz_maps": "cclb_ae", "cclb_ae_unsupervised_xyz_reverse_maps": "cclb_ae",
+                    "cclb_ae_unsupervised_reverse_maps": "cclb_ae"}
 
 
 def load_thesis_numbers() -> pd.DataFrame:

@@ -4,7 +4,8 @@
 # On the GALLOP camel the frame -> template ZoomOut of the xyz maps leaves ten of the 48 frames at a
 # geodesic error of 0.057-0.083 (frames 4, 5, 8, 17, 18 and their repeats 28, 29, 32, 41, 42; two of
 # them test frames), from initial maps as good as the others'; the reversed ZoomOut brings frames 4
-# and 17 to 0.020.
+# and 17 to 0.020 and all 48 frames to 0.018 (max 0.026) against 0.030 (max 0.083)
+# (results/cclb/gallop_camel/cclb_ae_unsupervised_xyz_reverse_maps/*/maps.json, per_frame).
 defaults:
   - cclb_ae_unsupervised_xyz_maps
   - _self_

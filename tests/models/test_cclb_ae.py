@@ -189,6 +189,27 @@ def test_oracle_maps_swap_in_the_true_map_for_exactly_the_named_part(collection)
     assert torch.equal(contexts["targets"].p2p, identity)
 
 
+def test_reverse_zoomout_reverses_the_target_map_only(collection):
+    """``frame_map_params.reverse_zoomout`` turns the frame -> template map (the loss targets) into
+    one from a ZoomOut run template -> frame; the pooling's template -> frame map already runs that
+    way and stays as without it: both maps of a frame come from ZoomOuts template -> frame."""
+    from meshae.correspondence.maps import unsupervised_p2p_map
+
+    faces, frames = collection["ico"]
+    params = {"k_init": 4, "k_final": 12, "zoomout_samples": None}
+    contexts = {}
+    for reverse in (False, True):
+        model = _model(collection, keys=("ico",), maps="unsupervised", frame_map_params={**params, "reverse_zoomout": reverse})
+        model.build_cclb(["ico"])
+        inputs, _ = model.normalize(torch.as_tensor(frames[4:5]), "ico")
+        contexts[reverse] = model._frame(inputs[0], "ico")
+        template = model._templates["ico"].vertices
+    torch.testing.assert_close(contexts[True].pooling, contexts[False].pooling)
+    frame = inputs[0].double().numpy()
+    reversed_map = unsupervised_p2p_map(frame, faces, template, faces, **params, reverse_zoomout=True, cache=False).p2p
+    np.testing.assert_array_equal(contexts[True].p2p.numpy(), reversed_map)
+
+
 def test_oracle_maps_need_unsupervised_maps_and_known_parts():
     with pytest.raises(ValueError, match="oracle_maps"):
         CCLBAutoencoder(latent_dim=16, features=4, k2=4, oracle_maps=["pooling"])

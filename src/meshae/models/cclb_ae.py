@@ -134,7 +134,10 @@ class CCLBAutoencoder(MeshAutoencoder):
         loss_vertices: vertices the distance-matrix loss is resampled to (20,000, §5.3.4).
         map_params: settings of the unsupervised maps between the connectivities' templates
             (keyword arguments of :func:`meshae.correspondence.maps.unsupervised_p2p_map`).
-        frame_map_params: the same for the maps of frames to their template (``maps="unsupervised"``).
+        frame_map_params: the same for the maps of frames to their template (``maps="unsupervised"``)
+            and of the template to its frames (the pooling's). ``reverse_zoomout`` there applies
+            to the frame → template map only: the template → frame map is computed with it off,
+            so that with it on both maps of a frame come from a ZoomOut run template → frame.
         oracle_maps: a control of the unsupervised model, not a method: the parts that use the
             true correspondence (the identity within a sequence) in place of the estimated frame
             map — ``"pooling"``: ``Ỹ_i`` of the encoder's spectral pooling (eq. 5.15), the frame's
@@ -376,7 +379,7 @@ class CCLBAutoencoder(MeshAutoencoder):
         frame_shape = self._shape(key, vertices, ops)
         pooling_maps = "supervised" if "pooling" in self.oracle_maps else self.map_mode
         latent_basis = frame_latent_basis(self._shape(key), template.latent_basis, frame_shape, self.k1,
-                                          maps=pooling_maps, map_params=self.frame_map_params)
+                                          maps=pooling_maps, map_params={**self.frame_map_params, "reverse_zoomout": False})
         p2p = None  # true maps: the loss compares vertex by vertex
         if self.map_mode == "unsupervised":  # Π V of the losses: the map frame → template
             p2p = (np.arange(vertices.shape[0]) if "targets" in self.oracle_maps

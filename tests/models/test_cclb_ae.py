@@ -210,6 +210,30 @@ def test_reverse_zoomout_reverses_the_target_map_only(collection):
     np.testing.assert_array_equal(contexts[True].p2p.numpy(), reversed_map)
 
 
+def test_warmed_pooling_maps_leave_training_no_map_to_compute(collection, monkeypatch):
+    """warm_pooling_maps (the cclb_maps rule) puts every frame's template -> frame pooling map and
+    ``maps.json``'s frame -> template map in the disk cache: a frame's context then computes none."""
+    import meshae.correspondence.collection as collection_module
+
+    faces, frames = collection["ico"]
+    model = _model(collection, keys=("ico",), maps="unsupervised",
+                   frame_map_params={"k_init": 4, "k_final": 12, "zoomout_samples": None, "sample_seed": 7})
+    model.build_cclb(["ico"])
+    chosen = torch.as_tensor(frames[[2, 5]])
+    assert model.warm_pooling_maps(chosen, "ico") == 2
+    model.frame_map_errors(chosen, "ico", n_samples=10)
+
+    def no_new_maps(*args, **kwargs):
+        raise AssertionError("a map was computed after warming")
+
+    monkeypatch.setattr(collection_module, "unsupervised_p2p_map", no_new_maps)
+    inputs, _ = model.normalize(chosen, "ico")
+    for frame in inputs:
+        assert model._frame(frame, "ico").p2p is not None
+    with pytest.raises(AssertionError, match="after warming"):
+        model._frame(model.normalize(torch.as_tensor(frames[[3]]), "ico")[0][0], "ico")
+
+
 def test_oracle_maps_need_unsupervised_maps_and_known_parts():
     with pytest.raises(ValueError, match="oracle_maps"):
         CCLBAutoencoder(latent_dim=16, features=4, k2=4, oracle_maps=["pooling"])

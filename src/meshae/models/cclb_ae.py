@@ -366,20 +366,44 @@ class CCLBAutoencoder(MeshAutoencoder):
             self._frames.popitem(last=False)
         return context
 
+    @property
+    def _pooling_map_params(self) -> dict[str, Any]:
+        """Settings of the pooling's template → frame maps: ``frame_map_params`` with
+        ``reverse_zoomout`` off (its ZoomOut already runs template → frame; see ``__init__``)."""
+        return {**self.frame_map_params, "reverse_zoomout": False}
+
+    def _frame_geometry(self, frame: torch.Tensor, template: _Template) -> tuple[DiffusionOperators, np.ndarray]:
+        """The operators and vertices a normalized frame's context is built on."""
+        if self.operator_mode == "template":
+            return template.operators, template.vertices
+        vertices = frame.detach().double().cpu().numpy()
+        return self._operators(vertices, template.faces), vertices
+
+    def warm_pooling_maps(self, frames: torch.Tensor, key: str) -> int:
+        """Compute (into the disk cache) the pooling's template → frame maps of frames ``(T, n, 3)``
+        of one sequence, so that training finds them (``maps="unsupervised"``, the encoder's
+        pooling on estimated maps); returns how many maps it looked up."""
+        from meshae.correspondence.collection import template_map
+
+        if self.map_mode != "unsupervised" or "pooling" in self.oracle_maps:
+            return 0
+        inputs, _ = self.normalize(torch.as_tensor(frames, dtype=torch.float32), key)
+        template = self._template(key, torch.device("cpu"))
+        for frame in inputs:
+            ops, vertices = self._frame_geometry(frame, template)
+            template_map(self._shape(key), self._shape(key, vertices, ops), self._pooling_map_params)
+        return int(inputs.shape[0])
+
     def _build_frame(self, frame: torch.Tensor, key: str, template: _Template) -> _Frame:
         from meshae.correspondence.collection import frame_latent_basis, template_map
         from meshae.correspondence.pooling import pooling_matrix
 
         device = frame.device
-        if self.operator_mode == "template":
-            ops, vertices = template.operators, template.vertices
-        else:
-            vertices = frame.detach().double().cpu().numpy()
-            ops = self._operators(vertices, template.faces)
+        ops, vertices = self._frame_geometry(frame, template)
         frame_shape = self._shape(key, vertices, ops)
         pooling_maps = "supervised" if "pooling" in self.oracle_maps else self.map_mode
         latent_basis = frame_latent_basis(self._shape(key), template.latent_basis, frame_shape, self.k1,
-                                          maps=pooling_maps, map_params={**self.frame_map_params, "reverse_zoomout": False})
+                                          maps=pooling_maps, map_params=self._pooling_map_params)
         p2p = None  # true maps: the loss compares vertex by vertex
         if self.map_mode == "unsupervised":  # Π V of the losses: the map frame → template
             p2p = (np.arange(vertices.shape[0]) if "targets" in self.oracle_maps

@@ -97,7 +97,8 @@ def operators_step(cfg: DictConfig) -> Path:
 
 def maps_step(cfg: DictConfig) -> Path:
     """The templates' pairwise unsupervised maps (and, for unsupervised maps, every frame's map to
-    its template with its geodesic error against the true identity); a report."""
+    its template with its geodesic error against the true identity, and the template's map to
+    every frame that the encoder's pooling uses, warmed in the cache); a report."""
     import torch
 
     from meshae.correspondence.collection import template_map
@@ -126,6 +127,8 @@ def maps_step(cfg: DictConfig) -> Path:
     if model.map_mode == "unsupervised":
         report["frames"] = {m.name: model.frame_map_errors(torch.as_tensor(m.inputs(model.input_kind)), m.name)
                             for m in members}
+        report["pooling_maps"] = {m.name: model.warm_pooling_maps(torch.as_tensor(m.inputs(model.input_kind)), m.name)
+                                  for m in members}
     return _write(context_dir(cfg) / "maps.json", report)
 
 

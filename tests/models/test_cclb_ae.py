@@ -218,10 +218,10 @@ def test_warmed_pooling_maps_leave_training_no_map_to_compute(collection, monkey
     faces, frames = collection["ico"]
     model = _model(collection, keys=("ico",), maps="unsupervised",
                    frame_map_params={"k_init": 4, "k_final": 12, "zoomout_samples": None, "sample_seed": 7})
-    model.build_cclb(["ico"])
     chosen = torch.as_tensor(frames[[2, 5]])
-    assert model.warm_pooling_maps(chosen, "ico") == 2
+    assert model.warm_pooling_maps(chosen, "ico") == 2  # as cclb_maps runs it: before the CCLB
     model.frame_map_errors(chosen, "ico", n_samples=10)
+    model.build_cclb(["ico"])
 
     def no_new_maps(*args, **kwargs):
         raise AssertionError("a map was computed after warming")

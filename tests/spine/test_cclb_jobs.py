@@ -49,3 +49,16 @@ def test_cclb_stages_train_and_evaluate_on_syn_tiny(tmp_path):
     assert (figures / "joint_embedding.png").stat().st_size > 10_000
     points = np.load(figures / "joint_embedding.npz")
     assert points["syn"].shape == (36, 2)
+
+
+@pytest.mark.slow
+def test_the_maps_stage_warms_both_directions_of_the_unsupervised_frame_maps(tmp_path):
+    """With unsupervised maps, cclb_maps reports every frame's frame -> template error and warms the
+    pooling's template -> frame maps of all 36 SYN frames (so training computes none)."""
+    cfg = _cfg(tmp_path, "model.maps=unsupervised",
+               "+model.frame_map_params={k_init: 4, k_final: 12, zoomout_samples: 200}")
+    prepare_step(cfg)
+    operators_step(cfg)
+    maps = json.loads(maps_step(cfg).read_text())
+    assert maps["pooling_maps"] == {"syn": 36}
+    assert maps["frames"]["syn"]["frames"] == 36 and len(maps["frames"]["syn"]["per_frame"]) == 36

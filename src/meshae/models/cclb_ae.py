@@ -388,7 +388,7 @@ class CCLBAutoencoder(MeshAutoencoder):
         if self.map_mode != "unsupervised" or "pooling" in self.oracle_maps:
             return 0
         inputs, _ = self.normalize(torch.as_tensor(frames, dtype=torch.float32), key)
-        template = self._template(key, torch.device("cpu"))
+        template = self._templates[key]  # the maps need no CCLB: this runs before basis_step
         for frame in inputs:
             ops, vertices = self._frame_geometry(frame, template)
             template_map(self._shape(key), self._shape(key, vertices, ops), self._pooling_map_params)

@@ -7,7 +7,8 @@
 # 0.018-0.021, the floor of the spectral recovery (the true map at 100 eigenvectors: 0.016-0.018);
 # all 48 frames 0.030. The camel model at 48 epochs (table_8_8_camel_reduced, seed 0): 32.6, its test
 # targets 36.3 from the truth (thesis 3.3). On the horse the coordinates cost a little (0.015 against
-# 0.011 on two frames): not the default.
+# 0.011 on two frames): not the default. Ten frames stay at 0.057-0.083 from the frame -> template
+# ZoomOut; cclb_ae_unsupervised_xyz_reverse_maps runs it template -> frame (0.018, model 12.3).
 defaults:
   - cclb_ae_unsupervised
   - _self_

@@ -647,7 +647,7 @@ def unsupervised_p2p_map(
     ZoomOut reaches 0.020 on them (frame 4: 0.0203 transposed, 0.0198 in its own direction), and
     all 48 frames 0.018 (max 0.026; ``cclb_maps``' report of ``cclb_ae_unsupervised_xyz_reverse_maps``)
     against the forward ZoomOut's 0.030 (max 0.083). On the horse's default maps (no coordinates)
-    it gives 0.0117 against 0.0137 on frames 20 and 44.
+    it makes no difference: 48 frames 0.0137 against 0.0132 (frames 20 and 44: 0.0117 / 0.0137).
 
     ``deform_k`` (default ``None``: off) finishes with :func:`deformation_refined_p2p`
     (``k_smooth=deform_k``, ``weight=deform_weight``, ``iterations=deform_iterations``) on the

@@ -30,6 +30,7 @@ import numpy as np
 import torch
 
 from meshae.correspondence.maps import geodesic_map_error
+from meshae.geometry.metrics import common_error_split, reconstruction_error
 from meshae.run.config import eval_dir_of, run_argument_parser, run_config, run_dir_of
 from meshae.run.steps import load_members
 from meshae.training.bundle import load_model_bundle
@@ -43,13 +44,13 @@ def target_errors(model, member, split: str, every: int = 1,
     ``sum_v |mean_f (V_f[p2p_f(v)] - V_f[v])|^2`` — a bias no averaging over frames removes."""
     vertices = np.asarray(member.inputs("irregular", split), dtype=np.float64)[::every][:frames]
     faces = np.asarray(member.sequence.faces)
-    offsets, geodesic = [], []
+    targets, geodesic = [], []
     for frame, (normalized, p2p) in zip(vertices, model.frame_maps(torch.as_tensor(vertices), member.name)):
-        offsets.append(frame[p2p] - frame)
+        targets.append(frame[p2p])
         geodesic.append(geodesic_map_error(normalized, faces, p2p, np.arange(frame.shape[0]), n_samples=500))
-    offsets = np.stack(offsets)
-    common = float((offsets.mean(axis=0) ** 2).sum())
-    return (offsets ** 2).sum(axis=(1, 2)), np.asarray(geodesic), common
+    targets = np.stack(targets)
+    _, common, _ = common_error_split(vertices, targets)
+    return reconstruction_error(vertices, targets), np.asarray(geodesic), common
 
 
 def oracle_floors(model, member, split: str, every: int = 1, frames: int | None = None) -> tuple[np.ndarray, np.ndarray]:

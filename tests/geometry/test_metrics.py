@@ -11,6 +11,7 @@ from scipy.spatial import cKDTree
 from meshae.geometry.mesh import Mesh
 from meshae.geometry.metrics import (
     chamfer_distance,
+    common_error_split,
     hausdorff_distance,
     mesh_chamfer_distance,
     point_to_surface_distance,
@@ -290,3 +291,18 @@ def test_mesh_ot_subsampling_quantizes_the_measure():
     assert full < sub[2] < sub[1] < sub[0]
     assert sub[2] < 1.3 * full
     assert sub[1] == sinkhorn_ot_distance(vertices, faces, scaled, faces, blur=0.05, max_points=300, seed=1)
+
+
+def test_common_error_split_separates_a_bias_shared_by_all_frames_from_zero_mean_noise():
+    rng = np.random.default_rng(3)
+    frames = rng.normal(size=(6, 40, 3))
+    bias = rng.normal(scale=0.5, size=(40, 3))
+    noise = rng.normal(scale=0.1, size=(6, 40, 3))
+    noise -= noise.mean(axis=0)  # zero mean over frames: all of it varies
+    mean, common, varying = common_error_split(frames, frames + bias + noise)
+    assert mean == pytest.approx(float(reconstruction_error(frames, frames + bias + noise).mean()))
+    assert common == pytest.approx(float((bias ** 2).sum()))
+    assert varying == pytest.approx(float((noise ** 2).sum(axis=(1, 2)).mean()))
+    assert common_error_split(frames, frames + noise)[1] == pytest.approx(0.0, abs=1e-20)
+    with pytest.raises(ValueError, match=r"\(T, n, 3\)"):
+        common_error_split(frames[0], frames[0] + bias)

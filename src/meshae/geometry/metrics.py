@@ -34,6 +34,7 @@ from meshae.geometry.mesh import vertex_areas as barycentric_vertex_areas
 __all__ = [
     "vertex_mse",
     "reconstruction_error",
+    "common_error_split",
     "vertex_areas",
     "sample_surface",
     "chamfer_distance",
@@ -121,6 +122,21 @@ def reconstruction_error(vertices: Any, vertices_rec: Any) -> Any:
     """
     _check_same_vertex_layout(vertices, vertices_rec, "reconstruction_error")
     return ((vertices - vertices_rec) ** 2).sum(-1).sum(-1)
+
+
+def common_error_split(vertices: Any, vertices_rec: Any) -> tuple[float, float, float]:
+    """The mean RecErr (eq. 8.1) over frames ``(T, n, 3)`` of one connectivity, split into the
+    part common to all frames and the part that varies: with offsets ``o_t = v'_t - v_t`` and
+    their mean ``ō`` over frames, ``mean_t Σ_v |o_tv|² = Σ_v |ō_v|² + mean_t Σ_v |o_tv - ō_v|²``.
+    Returns ``(mean, common, varying)``. The common part is a bias no averaging over frames
+    removes (a model's systematic error, or a map's); numpy only."""
+    _check_same_vertex_layout(vertices, vertices_rec, "common_error_split")
+    offsets = np.asarray(vertices_rec, dtype=np.float64) - np.asarray(vertices, dtype=np.float64)
+    if offsets.ndim != 3:
+        raise ValueError(f"common_error_split takes (T, n, 3) frames, got shape {offsets.shape}")
+    mean = float((offsets ** 2).sum(axis=(1, 2)).mean())
+    common = float((offsets.mean(axis=0) ** 2).sum())
+    return mean, common, mean - common
 
 
 # --------------------------------------------------------------------------- areas and sampling

@@ -322,3 +322,17 @@ def test_the_camel_table_trains_as_the_horse_rows_on_the_camel_alone():
                                   "cclb_ae_unsupervised"]
     reverse = compose_config(["experiment=table_8_8_camel_reduced", "model=cclb_ae_unsupervised_xyz_reverse_maps"])
     assert dict(reverse.model.frame_map_params) == {"xyz_descriptors": 5, "reverse_zoomout": True}
+
+
+def test_the_elephant_table_trains_as_the_camel_table_on_the_elephant_alone():
+    from omegaconf import OmegaConf
+
+    for model in ("cclb_ae_unsupervised_xyz_reverse_maps", "cclb_ae_unsupervised"):
+        elephant = compose_config(["experiment=table_8_8_elephant_reduced", f"model={model}", "dataset=gallop_elephant"])
+        camel = compose_config(["experiment=table_8_8_camel_reduced", f"model={model}", "dataset=gallop_camel"])
+        assert OmegaConf.to_container(elephant.model) == OmegaConf.to_container(camel.model)
+        assert list(elephant.dataset.params.animals) == ["elephant"]
+        assert config_hash(elephant, "train") != config_hash(camel, "train")
+    table = compose_config(["experiment=table_8_8_elephant_reduced"]).table
+    assert list(table.datasets) == ["gallop_elephant"] and list(table.columns) == ["elephant"]
+    assert list(table.models) == ["cclb_ae_unsupervised_xyz_reverse_maps", "cclb_ae_unsupervised"]

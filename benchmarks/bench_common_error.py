@@ -12,16 +12,13 @@ Needs the trained run (and, for the targets, the frame maps in the on-disk cache
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import torch
 
 from meshae.geometry.metrics import common_error_split
-from meshae.run.config import run_argument_parser, run_config, run_dir_of
-from meshae.run.steps import load_members
+from meshae.run.config import run_argument_parser
+from meshae.run.steps import load_members, load_trained_run
 from meshae.studies.reconstruction import reconstruct
-from meshae.training.bundle import load_model_bundle
 
 TOP_SHARES = (0.05, 0.2)
 
@@ -56,8 +53,7 @@ def main() -> None:
     parser.add_argument("--batch-size", type=int, default=2)
     args = parser.parse_args()
     torch.set_num_threads(1)
-    cfg = run_config(args.table, args.model, args.seed, args.results)
-    model = load_model_bundle(Path(run_dir_of(cfg)) / "model.pt", device="cpu").joint
+    cfg, model = load_trained_run(args.table, args.model, args.seed, args.results)
     scale = float(cfg.table.scale)
     for member in load_members(cfg):
         truth = np.asarray(member.inputs("irregular", "test"), dtype=np.float64)

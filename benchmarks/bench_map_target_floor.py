@@ -31,9 +31,8 @@ import torch
 
 from meshae.correspondence.maps import geodesic_map_error
 from meshae.geometry.metrics import common_error_split, reconstruction_error
-from meshae.run.config import eval_dir_of, run_argument_parser, run_config, run_dir_of
-from meshae.run.steps import load_members
-from meshae.training.bundle import load_model_bundle
+from meshae.run.config import eval_dir_of, run_argument_parser
+from meshae.run.steps import load_members, load_trained_run
 
 
 def target_errors(model, member, split: str, every: int = 1,
@@ -99,8 +98,7 @@ def main() -> None:
     parser.add_argument("--map", nargs="*", default=[], metavar="KEY=VALUE", help="frame-map settings to replace")
     args = parser.parse_args()
     torch.set_num_threads(1)
-    cfg = run_config(args.table, args.model, args.seed, args.results)
-    model = load_model_bundle(Path(run_dir_of(cfg)) / "model.pt", device="cpu").joint
+    cfg, model = load_trained_run(args.table, args.model, args.seed, args.results)
     model.frame_map_params = {**model.frame_map_params, **dict(map(parse_setting, args.map))}
     summary = Path(eval_dir_of(cfg)) / "summary.json"
     groups = json.loads(summary.read_text())["groups"] if summary.exists() else {}

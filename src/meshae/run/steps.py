@@ -381,6 +381,16 @@ def check_same_remeshings(trained: Mapping[str, str], current: Mapping[str, str]
                          "(delete its run directory or `snakemake --forcerun train`)")
 
 
+def load_trained_run(experiment: str, model: str, seed: int = 0, results: str = "results"):
+    """``(cfg, joint model)`` of one trained run of ``experiment``'s plan on the CPU, for the
+    diagnostics that load one (``benchmarks/bench_*.py``); the model's ``joint`` unit."""
+    from meshae.run.config import run_config
+    from meshae.training.bundle import load_model_bundle
+
+    cfg = run_config(experiment, model, seed, results)
+    return cfg, load_model_bundle(Path(run_dir_of(cfg)) / "model.pt", device="cpu").joint
+
+
 def evaluate_step(cfg: DictConfig) -> Path:
     """Reconstruct the test split, RecErr (eq. (8.1)) per shape and its summary (§8.2).
 

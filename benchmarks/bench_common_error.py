@@ -18,7 +18,7 @@ import torch
 from meshae.geometry.metrics import common_error_split
 from meshae.run.config import run_argument_parser
 from meshae.run.steps import load_members, load_trained_run
-from meshae.studies.reconstruction import reconstruct
+from meshae.studies.reconstruction import reconstruct_irregular
 
 TOP_SHARES = (0.05, 0.2)
 
@@ -57,7 +57,7 @@ def main() -> None:
     scale = float(cfg.table.scale)
     for member in load_members(cfg):
         truth = np.asarray(member.inputs("irregular", "test"), dtype=np.float64)
-        outputs = reconstruct(model, truth.astype(np.float32), batch_size=args.batch_size, device="cpu", key=member.name)
+        outputs = reconstruct_irregular(model, member, "test", batch_size=args.batch_size, device="cpu")
         print(line(f"{member.name} model on its {truth.shape[0]} test frames", scale, common_error_split(truth, outputs)))
         if getattr(model, "map_mode", None) != "unsupervised":
             continue

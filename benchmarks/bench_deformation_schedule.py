@@ -14,16 +14,14 @@ functional map refitted where asked).
 
 from __future__ import annotations
 
-from pathlib import Path
 
 import numpy as np
 import torch
 
 from meshae.correspondence.maps import (deformation_refined_p2p, p2p_to_fmap, unit_area_basis,
                                         unsupervised_p2p_map)
-from meshae.run.config import run_argument_parser, run_config, run_dir_of
-from meshae.run.steps import load_members
-from meshae.training.bundle import load_model_bundle
+from meshae.run.config import run_argument_parser
+from meshae.run.steps import load_members, load_trained_run
 
 SCHEDULES = {
     "one step, 50": ([(50, 1.0)], False),
@@ -54,8 +52,7 @@ def main() -> None:
     parser.add_argument("--frames", type=int, default=3)
     args = parser.parse_args()
     torch.set_num_threads(1)
-    cfg = run_config(args.table, args.model, args.seed, args.results)
-    model = load_model_bundle(Path(run_dir_of(cfg)) / "model.pt", device="cpu").joint
+    cfg, model = load_trained_run(args.table, args.model, args.seed, args.results)
     scale = float(cfg.table.scale)
     errors = {"ZoomOut alone": [], **{name: [] for name in SCHEDULES}}
     for member in load_members(cfg):

@@ -24,7 +24,6 @@ losses are :mod:`meshae.nn.fmap`'s.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import numpy as np
 import torch
@@ -33,9 +32,8 @@ from scipy.spatial import cKDTree
 from meshae.correspondence.maps import fmap_to_p2p, zoomout
 from meshae.nn.diffusionnet import DiffusionNet
 from meshae.nn.fmap import fmap_structure_loss, regularized_fmap
-from meshae.run.config import run_argument_parser, run_config, run_dir_of
-from meshae.run.steps import load_members
-from meshae.training.bundle import load_model_bundle
+from meshae.run.config import run_argument_parser
+from meshae.run.steps import load_members, load_trained_run
 
 
 class Shape:
@@ -73,8 +71,7 @@ def main() -> None:
     args = parser.parse_args()
     torch.manual_seed(args.seed)
     rng = np.random.default_rng(args.seed)
-    cfg = run_config(args.table, args.model, args.seed, args.results)
-    model = load_model_bundle(Path(run_dir_of(cfg)) / "model.pt", device="cpu").joint
+    cfg, model = load_trained_run(args.table, args.model, args.seed, args.results)
     member = load_members(cfg)[0]
     key, scale = member.name, float(cfg.table.scale)
     template = Shape(model, key, model._templates[key].vertices, args.k_fmap)

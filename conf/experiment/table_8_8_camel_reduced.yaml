@@ -3,7 +3,8 @@
 # frame maps that see the vertex coordinates, their ZoomOut run template -> frame
 # (cclb_ae_unsupervised_xyz_reverse_maps: mean geodesic error 0.018 over the 48 frames, model 12.3
 # at seed 0) or frame -> template (cclb_ae_unsupervised_xyz_maps: 0.030, model 32.6), and with the
-# default maps (they swap the camel's legs: 0.151; model 256 at seed 0), trained on the camel alone as the thesis does,
+# default maps (they swap the camel's legs: 0.151; model 256 at seed 0), and, as a control, the same
+# training with the true maps (cclb_ae_unsupervised_true_maps), trained on the camel alone as the thesis does,
 # with the horse rows' training:
 # 48 epochs, the 150-epoch schedule compressed 3.1x, Adam beta2 = 0.99, dropout 0.5,
 # L = L1 + 10 L2, one seed.
@@ -17,7 +18,7 @@ table:
   title: "Table 8.8, REDUCED: unsupervised CCLB-AE, coordinate-aware frame maps (ZoomOut reversed / forward) and default maps, GALLOP camel, 48 epochs, the 150-epoch schedule compressed 3.1x (1 seed)"
   datasets: [gallop_camel]
   columns: [camel]
-  models: [cclb_ae_unsupervised_xyz_reverse_maps, cclb_ae_unsupervised_xyz_maps, cclb_ae_unsupervised]
+  models: [cclb_ae_unsupervised_xyz_reverse_maps, cclb_ae_unsupervised_xyz_maps, cclb_ae_unsupervised, cclb_ae_unsupervised_true_maps]
   seeds: [0]
   notes:
     - "REDUCED: 48 of 150 epochs (34 training frames, one per step), lr 1e-3 decayed x0.7 after epochs 18 and 36 (the thesis's schedule: after 55 and 110); Adam beta2 = 0.99, dropout 0.5, lambda_rec = 10; one seed; the camel only. Test curve in run.json (test_rec_err_history), MLflow (test_rec_err) and figures/loss_curve.png."

@@ -309,7 +309,7 @@ def test_the_camel_table_trains_as_the_horse_rows_on_the_camel_alone():
     from omegaconf import OmegaConf
 
     for model in ("cclb_ae_unsupervised_xyz_reverse_maps", "cclb_ae_unsupervised_xyz_maps", "cclb_ae_unsupervised",
-                  "cclb_ae_unsupervised_deformed_k100_maps"):
+                  "cclb_ae_unsupervised_deformed_k100_maps", "cclb_ae_unsupervised_true_maps"):
         camel = compose_config(["experiment=table_8_8_camel_reduced", f"model={model}", "dataset=gallop_camel"])
         horse = compose_config(["experiment=table_8_8_deformed_maps_reduced", f"model={model}"])
         assert OmegaConf.to_container(camel.model) == OmegaConf.to_container(horse.model)
@@ -319,7 +319,7 @@ def test_the_camel_table_trains_as_the_horse_rows_on_the_camel_alone():
     table = compose_config(["experiment=table_8_8_camel_reduced"]).table
     assert list(table.datasets) == ["gallop_camel"] and list(table.seeds) == [0]
     assert list(table.models) == ["cclb_ae_unsupervised_xyz_reverse_maps", "cclb_ae_unsupervised_xyz_maps",
-                                  "cclb_ae_unsupervised"]
+                                  "cclb_ae_unsupervised", "cclb_ae_unsupervised_true_maps"]
     reverse = compose_config(["experiment=table_8_8_camel_reduced", "model=cclb_ae_unsupervised_xyz_reverse_maps"])
     assert dict(reverse.model.frame_map_params) == {"xyz_descriptors": 5, "reverse_zoomout": True}
 

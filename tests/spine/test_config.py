@@ -336,3 +336,12 @@ def test_the_elephant_table_trains_as_the_camel_table_on_the_elephant_alone():
     table = compose_config(["experiment=table_8_8_elephant_reduced"]).table
     assert list(table.datasets) == ["gallop_elephant"] and list(table.columns) == ["elephant"]
     assert list(table.models) == ["cclb_ae_unsupervised_xyz_reverse_maps", "cclb_ae_unsupervised"]
+
+
+def test_the_true_map_seed_table_reuses_the_schedule_tables_seed_0():
+    seeds_table = ["experiment=table_8_8_true_map_seeds_reduced", "model=cclb_ae_unsupervised_true_maps"]
+    schedule = ["experiment=table_8_8_unsupervised_schedule_reduced", "model=cclb_ae_unsupervised_true_maps"]
+    assert config_hash(compose_config(seeds_table), "train") == config_hash(compose_config(schedule), "train")
+    table = compose_config(["experiment=table_8_8_true_map_seeds_reduced"]).table
+    assert list(table.models) == ["cclb_ae_unsupervised_true_maps"] and list(table.seeds) == [0, 1]
+    assert compose_config(seeds_table).model.maps == "supervised"

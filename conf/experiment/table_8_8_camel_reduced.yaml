@@ -4,7 +4,8 @@
 # (cclb_ae_unsupervised_xyz_reverse_maps: mean geodesic error 0.018 over the 48 frames, model 12.3
 # at seed 0) or frame -> template (cclb_ae_unsupervised_xyz_maps: 0.030, model 32.6), and with the
 # default maps (they swap the camel's legs: 0.151; model 256 at seed 0), and, as a control, the same
-# training with the true maps (cclb_ae_unsupervised_true_maps), trained on the camel alone as the thesis does,
+# training with the true maps (cclb_ae_unsupervised_true_maps: 3.89 at seed 0, the thesis's unsupervised
+# model 3.3), trained on the camel alone as the thesis does,
 # with the horse rows' training:
 # 48 epochs, the 150-epoch schedule compressed 3.1x, Adam beta2 = 0.99, dropout 0.5,
 # L = L1 + 10 L2, one seed.

@@ -19,6 +19,7 @@ from itertools import combinations
 import numpy as np
 import torch
 
+from bench_common_error import line as split_line  # benchmarks/ is the script's folder, first on sys.path
 from meshae.geometry.metrics import common_error_split
 from meshae.run.steps import load_members, load_trained_run
 from meshae.studies.reconstruction import reconstruct_irregular
@@ -41,11 +42,6 @@ def reconstruct_test_frames(table: str, model_name: str, seed: int, results: str
     truth = np.asarray(members[0].inputs("irregular", "test"), dtype=np.float64)
     outputs = reconstruct_irregular(model, members[0], "test", batch_size=batch_size, device="cpu")
     return members[0].name, truth, outputs, float(cfg.table.scale)
-
-
-def split_line(label: str, scale: float, split: tuple[float, float, float]) -> str:
-    mean, common, varying = (scale * value for value in split)
-    return f"{label}: RecErr {mean:.4g} = common to all frames {common:.4g} + varying {varying:.4g}"
 
 
 def main() -> None:

@@ -9,7 +9,7 @@
 # `snakemake -n table_8_8_elephant_reduced`). Training: `snakemake -c2 table_8_8_elephant_reduced`
 # (the elephant has 42,321 vertices, ~2x the camel: ~3-4 h per model on a 2-core host).
 # The xyz_reverse maps of its first 20 frames (a one-off probe, 2026-12-24): 0.0128 mean geodesic
-# error (max 0.0189), 28 s per map.
+# error (max 0.0189), 28 s per map; all 48 frames (the cclb_maps report): 0.0122 (max 0.0189).
 defaults:
   - table_8_8_unsupervised_schedule_reduced
   - _self_

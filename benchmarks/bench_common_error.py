@@ -2,13 +2,11 @@
 bias that more frames cannot average away — and, for the unsupervised CCLB-AE (Table 8.8), whether
 that bias lines up with its training targets' ``Π V`` own common offset (the estimated maps'
 systematic error, §5.3.3): the cosine between the two mean offset fields, and the share of the
-model's common error on the vertices that carry most of the targets'. With ``--against`` a second
-model (of ``--against-table`` / ``--against-seed``, by default this one's), on the same test frames: the cosine between the two models' common offsets (the same bias
-in both — e.g. with estimated and with true maps — is not the maps'). Prints; not a test.
+model's common error on the vertices that carry most of the targets'. Two or more runs on the same
+test frames (their common offsets' cosine, their mean): ``bench_seed_ensemble.py``. Prints; not a test.
 
     .venv/bin/python benchmarks/bench_common_error.py --table table_8_8_camel_reduced --model cclb_ae_unsupervised_xyz_reverse_maps
     .venv/bin/python benchmarks/bench_common_error.py --table table_8_8_fine_maps_reduced --model cclb_ae_unsupervised --seed 1
-    .venv/bin/python benchmarks/bench_common_error.py --table table_8_8_camel_reduced --model cclb_ae_unsupervised_true_maps --against cclb_ae_unsupervised_xyz_reverse_maps
 
 Needs the trained run (and, for the targets, the frame maps in the on-disk cache its training filled).
 """
@@ -59,36 +57,17 @@ def compare_offsets(model_offset: np.ndarray, target_offset: np.ndarray) -> str:
     return f"cosine(model's common offset, training targets' common offset) {cosine:.3f}; " + "; ".join(shares)
 
 
-def compare_models(other, name: str, member, truth: np.ndarray, outputs: np.ndarray, scale: float,
-                   batch_size: int) -> None:
-    """The second model's split on the same test frames and the cosine of the two common offsets."""
-    other_outputs = reconstruct_irregular(other, member, "test", batch_size=batch_size, device="cpu")
-    print(line(f"    {name} on the same frames", scale, common_error_split(truth, other_outputs)))
-    cosine = offset_cosine((outputs - truth).mean(axis=0), (other_outputs - truth).mean(axis=0))
-    print(f"    cosine(this model's common offset, {name}'s) "
-          + ("undefined (a zero offset)" if cosine is None else f"{cosine:.3f}"))
-
-
 def main() -> None:
     parser = run_argument_parser(__doc__)
     parser.add_argument("--batch-size", type=int, default=2)
-    parser.add_argument("--against", help="a second model to compare common offsets with (same test frames)")
-    parser.add_argument("--against-table", help="the second model's table (default: --table)")
-    parser.add_argument("--against-seed", type=int, help="the second model's seed (default: --seed)")
     args = parser.parse_args()
     torch.set_num_threads(1)
     cfg, model = load_trained_run(args.table, args.model, args.seed, args.results)
-    other = None
-    if args.against:
-        other = load_trained_run(args.against_table or args.table, args.against,
-                                 args.seed if args.against_seed is None else args.against_seed, args.results)[1]
     scale = float(cfg.table.scale)
     for member in load_members(cfg):
         truth = np.asarray(member.inputs("irregular", "test"), dtype=np.float64)
         outputs = reconstruct_irregular(model, member, "test", batch_size=args.batch_size, device="cpu")
         print(line(f"{member.name} model on its {truth.shape[0]} test frames", scale, common_error_split(truth, outputs)))
-        if other is not None:
-            compare_models(other, args.against, member, truth, outputs, scale, args.batch_size)
         if getattr(model, "map_mode", None) != "unsupervised":
             continue
         frames = np.asarray(member.inputs("irregular", "train"), dtype=np.float64)

@@ -14,7 +14,6 @@ functional map refitted where asked).
 
 from __future__ import annotations
 
-
 import numpy as np
 import torch
 

@@ -16,6 +16,7 @@ downsampling_factors: [4, 4, 4, 4]
 backend: sparse  # batched sparse L̂ products; pyg = torch_geometric's ChebConv (same outputs, 3-35x slower per step on our 2-core CPU)
 loss: l1  # the paper's training loss (mean absolute coordinate error); mse: eq. (2.3).
 # GALLOP horse, seed 0, lr 1e-3, 300 epochs: test RecErr 7.57 with MSE, 6.16 with L1 (thesis 3.2 ± 0.3).
+# Batch 4 instead of 16 (coma_batch4: 9 instead of 3 Adam steps per epoch): 4.24.
 train:  # the paper's batch size and epochs; the thesis gives no optimizer settings for its baselines.
   # Paper: lr 8e-3 decayed by 0.99 per epoch (SGD with momentum 0.9; the PyTorch port sw-gong/coma:
   # Adam, no weight decay), batch 16, 300 epochs, L1 loss. GALLOP horse, seed 0, MSE loss (mean

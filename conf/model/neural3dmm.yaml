@@ -17,7 +17,8 @@ dilation: [2, 2, 1, 1]
 spiral_lengths: null  # null: the authors' int(mean + 2 std) per level; or one fixed length per level
 reference_vertex: 0
 loss: l1  # the authors' training loss (mean absolute coordinate error); mse: eq. (2.3). For CoMA
-# on the horse L1 lowered the test RecErr from 7.57 to 6.16 (conf/model/coma.yaml); not re-measured here.
+# on the horse L1 lowered the test RecErr from 7.57 to 6.16 (conf/model/coma.yaml); for Neural3DMM it raised
+# it from 6.92 to 7.19 (300 epochs, seed 0; table_8_2_baselines_horse_reduced), kept for the authors' setting.
 train:  # the authors' settings (Neural3DMM code, DFAUST); the thesis gives none for its baselines.
   # Authors: Adam lr 1e-3 decayed by 0.99 per epoch (not used here; train.lr_decay=0.99
   # train.lr_decay_every=1 sets it), weight decay 5e-5, batch 16, 300 epochs, L1 loss. With the

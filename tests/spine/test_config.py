@@ -345,3 +345,23 @@ def test_the_true_map_seed_table_reuses_the_schedule_tables_seed_0():
     table = compose_config(["experiment=table_8_8_true_map_seeds_reduced"]).table
     assert list(table.models) == ["cclb_ae_unsupervised_true_maps"] and list(table.seeds) == [0, 1]
     assert compose_config(seeds_table).model.maps == "supervised"
+
+
+def test_the_horse_baseline_table_trains_the_papers_300_epochs_and_reuses_the_table_8_2_runs():
+    from meshae.run.config import _effective_train, to_plain
+
+    for model, loss in (("coma", "l1"), ("neural3dmm", "l1"), ("subdivnet", "mse")):
+        horse = compose_config(["experiment=table_8_2_baselines_horse_reduced", f"model={model}"])
+        train = _effective_train(to_plain(horse, ("dataset", "model", "train")))
+        assert (train["epochs"], train["lr"], train["batch_size"], horse.model.loss) == (300, 1.0e-3, 16, loss)
+        assert list(horse.dataset.params.animals) == ["horse"]
+        thesis_table = compose_config(["experiment=table_8_2", "dataset=gallop_horse", f"model={model}"])
+        assert config_hash(horse, "train") == config_hash(thesis_table, "train")
+    for model in ("coma", "neural3dmm"):  # the batch-4 controls differ in the batch size alone
+        base = compose_config(["experiment=table_8_2_baselines_horse_reduced", f"model={model}"])
+        control = compose_config(["experiment=table_8_2_baselines_horse_reduced", f"model={model}_batch4"])
+        base_train = _effective_train(to_plain(base, ("dataset", "model", "train")))
+        control_train = _effective_train(to_plain(control, ("dataset", "model", "train")))
+        assert control_train == {**base_train, "batch_size": 4}
+        assert {**to_plain(control, ["model"])["model"], "name": model, "train": None} == \
+            {**to_plain(base, ["model"])["model"], "train": None}

@@ -24,6 +24,8 @@ train:  # the authors' settings (Neural3DMM code, DFAUST); the thesis gives none
   # train.lr_decay_every=1 sets it), weight decay 5e-5, batch 16, 300 epochs, L1 loss. With the
   # MSE loss a constant 1e-3 converges: GALLOP horse test RecErr 12.5 after 60 epochs
   # (weight decay 0), 6.92 after 300 (seed 0; thesis 4.7 ± 0.1; mean shape 108.7).
+  # With the L1 loss (table_8_2_baselines_horse_reduced, 300 epochs, seed 0): 7.19 constant, 5.33 with
+  # the authors' decay (neural3dmm_lr_decay), 3.43 with the decay at batch 4 (neural3dmm_batch4_lr_decay).
   lr: 1.0e-3
   weight_decay: 5.0e-5
   batch_size: 16

@@ -4,7 +4,7 @@
 # animals, 3 seeds). Per-animal PCA stands beside them as the floor. On one CPU core per job
 # (2026-12-24): CoMA ~1 s, Neural3DMM ~2 s, SubdivNet-AE ~18 s per epoch (~90 min for its 300).
 # coma_batch4 / neural3dmm_batch4: batch 4 instead of 16 (9 instead of 3 Adam steps per epoch);
-# neural3dmm*_lr_decay: the authors' x 0.99 per epoch.
+# *_lr_decay: the Neural3DMM authors' x 0.99 per epoch.
 # MeshConv (24 s per epoch, 2 h for 300) is left out: after 50 epochs it is at 7.84, the thesis's 7.3.
 defaults:
   - override /dataset: gallop_horse
@@ -13,10 +13,10 @@ table:
   thesis_table: "8.2"
   title: "Table 8.2, baselines on the horse at the papers' 300 epochs, REDUCED (horse only, 1 seed; thesis: 3 animals, 3 seeds)"
   datasets: [gallop_horse]
-  models: [pca, coma, coma_batch4, neural3dmm, neural3dmm_batch4, neural3dmm_lr_decay, neural3dmm_batch4_lr_decay, subdivnet]
+  models: [pca, coma, coma_batch4, coma_batch4_lr_decay, neural3dmm, neural3dmm_batch4, neural3dmm_lr_decay, neural3dmm_batch4_lr_decay, subdivnet]
   seeds: [0]
   columns: [horse]
   include_thesis_models: false
   notes:
-    - "REDUCED: the horse alone, one seed; 300 epochs of 3 Adam steps (34 training frames, batch 16), lr 1e-3, each model's paper loss (CoMA, Neural3DMM: L1; SubdivNet-AE: MSE); the batch-4 rows: 9 Adam steps per epoch (2,700 in all); the lr-decay rows: the Neural3DMM authors' x 0.99 per epoch (1e-3 to 4.9e-5). Every model fits its training frames no better than its test frames (benchmarks/bench_generalization_gap.py, train / test: CoMA 5.68 / 6.16, batch 4 3.98 / 4.24, Neural3DMM 6.58 / 7.19, batch 4 6.68 / 6.99, SubdivNet-AE 18.0 / 18.4): the gap to the thesis is optimization, not generalization. With the decay Neural3DMM fits further and generalizes a little less (4.43 / 5.33; batch 4 2.75 / 3.43, below the thesis's 4.7). Loss curves: MLflow experiment table_8_2_baselines_horse_reduced."
+    - "REDUCED: the horse alone, one seed; 300 epochs of 3 Adam steps (34 training frames, batch 16), lr 1e-3, each model's paper loss (CoMA, Neural3DMM: L1; SubdivNet-AE: MSE); the batch-4 rows: 9 Adam steps per epoch (2,700 in all); the lr-decay rows: the Neural3DMM authors' x 0.99 per epoch (1e-3 to 4.9e-5). Every model fits its training frames no better than its test frames (benchmarks/bench_generalization_gap.py, train / test: CoMA 5.68 / 6.16, batch 4 3.98 / 4.24, Neural3DMM 6.58 / 7.19, batch 4 6.68 / 6.99, SubdivNet-AE 18.0 / 18.4): the gap to the thesis is optimization, not generalization. With the decay Neural3DMM fits further and generalizes a little less (4.43 / 5.33; batch 4 2.75 / 3.43, below the thesis's 4.7); CoMA with it does not (4.19 / 4.72 against 3.98 / 4.24). Loss curves: MLflow experiment table_8_2_baselines_horse_reduced."
     - "One model per animal (§8.1); whole-mesh standardization; RecErr on the irregular meshes in [-1, 1]. The SubdivNet-AE runs on the SR remeshing of conf/remesh/gallop_horse and is evaluated on the irregular mesh, as CoSMA."

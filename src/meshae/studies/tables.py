@@ -44,7 +44,8 @@ MODEL_LABELS = {
     "cclb_ae_unsupervised_xyz_reverse_maps": "unsupervised CCLB-AE, coordinates among the descriptors + reversed ZoomOut (ours)",
     "cclb_ae_template_ops": "CCLB-AE (template operators)", "cclb_ae_beams": "CCLB-AE",
     "cclb_ae_torch_adam": "CCLB-AE, torch's Adam (beta2 = 0.999)",
-    "coma_batch4": "CoMA, batch 4 (ours)", "neural3dmm_batch4": "Neural3DMM, batch 4 (ours)",
+    "coma_batch4": "CoMA, batch 4 (ours)",
+    "coma_batch4_lr_decay": "CoMA, batch 4 (ours), lr x 0.99 per epoch", "neural3dmm_batch4": "Neural3DMM, batch 4 (ours)",
     "neural3dmm_lr_decay": "Neural3DMM, the authors' lr x 0.99 per epoch",
     "neural3dmm_batch4_lr_decay": "Neural3DMM, batch 4 (ours), the authors' lr x 0.99 per epoch",
     "cclb_ae_no_rec_loss": "CCLB-AE w/o reconstruction loss", "global_pooling_supervised": "w/o spectral pooling",
@@ -59,7 +60,7 @@ THESIS_MODEL_IDS = {"cosma_spatial": "spatial_cosma", "cosma_spectral": "spectra
                     "cclb_ae_beams": "cclb_ae", "cclb_ae_unsupervised_fine_maps": "cclb_ae",
                     "cclb_ae_unsupervised_deformed_maps": "cclb_ae", "cclb_ae_unsupervised_deformed_k100_maps": "cclb_ae",
                     "cclb_ae_unsupervised_xyz_maps": "cclb_ae", "cclb_ae_unsupervised_xyz_reverse_maps": "cclb_ae",
-                    "cclb_ae_unsupervised_reverse_maps": "cclb_ae", "coma_batch4": "coma", "neural3dmm_batch4": "neural3dmm",
+                    "cclb_ae_unsupervised_reverse_maps": "cclb_ae", "coma_batch4": "coma", "coma_batch4_lr_decay": "coma", "neural3dmm_batch4": "neural3dmm",
                     "neural3dmm_lr_decay": "neural3dmm", "neural3dmm_batch4_lr_decay": "neural3dmm"}
 
 

@@ -202,3 +202,23 @@ def test_a_run_spec_carries_its_tables_test_every():
     (shared,) = [s for s in run_plan("table_8_8") if (s.dataset, s.model, s.seed) == (default.dataset, default.model, default.seed)]
     assert default.run_key == shared.run_key and (default.test_every, shared.test_every) == (10, 0)
     assert deformed.test_every == 10 and deformed.run_key != default.run_key
+
+
+def test_an_evaluation_with_another_config_refuses_to_overwrite_the_tables_summary(tmp_path):
+    """paths.eval_dir names table, dataset, model and seed, not the config: a hand-run evaluation
+    with an override must not replace the table's summary (it did once, silently)."""
+    table_cfg = _cfg(tmp_path, "model=pca", "tracking=none")
+    prepare_step(table_cfg)
+    train_step(table_cfg)
+    summary = evaluate_step(table_cfg)
+    first = json.loads(summary.read_text())
+    assert evaluate_step(table_cfg) == summary  # the same config may evaluate again
+    override = _cfg(tmp_path, "model=pca", "tracking=none", "model.latent_dim=3")
+    assert config_hash(override) != config_hash(table_cfg)
+    train_step(override)
+    with pytest.raises(ValueError, match=f"holds the evaluation of config {first['config_hash']}.*delete it"):
+        evaluate_step(override)
+    assert json.loads(summary.read_text()) == first
+    elsewhere = evaluate_step(_cfg(tmp_path, "model=pca", "tracking=none", "model.latent_dim=3",
+                                   f"paths.eval_dir={tmp_path / 'by_hand'}"))
+    assert json.loads(elsewhere.read_text())["config_hash"] == config_hash(override)

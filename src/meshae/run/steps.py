@@ -416,6 +416,7 @@ def evaluate_step(cfg: DictConfig) -> Path:
     fingerprint = config_hash(cfg, "train")
     if run_info.get("config_hash") not in (None, fingerprint):
         raise ValueError(f"{run_dir}: trained with config {run_info['config_hash']}, evaluating with {fingerprint}; retrain first")
+    _check_eval_dir_holds_no_other_config(eval_dir, fingerprint, config_hash(cfg, "evaluate"))
     device = resolve_device(cfg.train.device)
     models = load_model_bundle(run_dir / "model.pt", device=device)
     kind = next(iter(models.units().values())).input_kind
@@ -448,30 +449,8 @@ def evaluate_step(cfg: DictConfig) -> Path:
                "run_id": run_info.get("run_id"), "overall_mean": float(np.mean(per_shape["rec_err"]))}
     tracker = make_tracker(cfg)
     if tracker.enabled:
-        summary["run_id"] = tracker.start(f"{cfg.model.name}-{cfg.dataset.name}-seed{cfg.train.seed}",
-                                          tags={"table": cfg.table.name, "config_hash": fingerprint},
-                                          run_id=run_info.get("run_id"))
-        # unscaled (the summaries' numbers) and at the table's print scale (SYN: x100), e.g. rec_err_mean_x100/syn
-        scale, scaled = float(cfg.table.scale), scaled_suffix(cfg.table.scale)
-        metrics = {}
-        for column, stats in groups.items():
-            if "model_mse" in stats:
-                metrics[f"model_mse/{column}"] = stats["model_mse"]
-            for stat in ("mean", "std", "median"):
-                metrics[f"rec_err_{stat}/{column}"] = stats[stat]
-                if scaled:
-                    metrics[f"rec_err_{stat}{scaled}/{column}"] = stats[stat] * scale
-        metrics["rec_err_mean"] = summary["overall_mean"]
-        if scaled:
-            metrics[f"rec_err_mean{scaled}"] = summary["overall_mean"] * scale
-        tracker.log_metrics(metrics)
-        key = f"- `{cfg.table.name}`" + (f" on {dataset.name}" if suffix else "") + ":"
-        cells = ", ".join(f"{column} {stats['mean'] * scale:.4g}" for column, stats in groups.items())
-        line = f"{key} RecErr{f' x{scale:g}' if scaled else ''} {cells} (mean over {len(per_shape)} test shapes)"
-        note = tracker.run_tags().get(NOTE_TAG, "")
-        tracker.describe_run(_with_evaluation_line(note, key, line))
-        shown = [view_column("metrics", f"rec_err_mean{scaled}/{column}") for column in groups]
-        tracker.add_view_columns(shown, order_by=shown[0] if shown else None)  # the runs table's RecErr columns
+        summary["run_id"] = _log_evaluation_metrics(tracker, cfg, groups, summary, dataset.name, suffix, len(per_shape),
+                                                     run_info.get("run_id"))
     out = _write_json(eval_dir / "summary.json", summary)
     if tracker.enabled:
         tracker.log_artifact(csv_path, "evaluation")
@@ -483,6 +462,37 @@ def evaluate_step(cfg: DictConfig) -> Path:
     log.info("evaluated %s on %s (seed %d): %s", cfg.model.name, cfg.dataset.name, cfg.train.seed,
              {k: round(v["mean"], 6) for k, v in groups.items()})
     return out
+
+
+def _log_evaluation_metrics(tracker, cfg: DictConfig, groups: Mapping[str, Any], summary: Mapping[str, Any],
+                            test_dataset: str, suffix: str, n_shapes: int, run_id: str | None) -> str:
+    """Reopen the training run in MLflow and log an evaluation's RecErr per column (unscaled and at
+    the table's print scale), its line in the run's description and the runs table's columns;
+    returns the run id."""
+    run_id = tracker.start(f"{cfg.model.name}-{cfg.dataset.name}-seed{cfg.train.seed}",
+                           tags={"table": cfg.table.name, "config_hash": summary["config_hash"]}, run_id=run_id)
+    # unscaled (the summaries' numbers) and at the table's print scale (SYN: x100), e.g. rec_err_mean_x100/syn
+    scale, scaled = float(cfg.table.scale), scaled_suffix(cfg.table.scale)
+    metrics = {}
+    for column, stats in groups.items():
+        if "model_mse" in stats:
+            metrics[f"model_mse/{column}"] = stats["model_mse"]
+        for stat in ("mean", "std", "median"):
+            metrics[f"rec_err_{stat}/{column}"] = stats[stat]
+            if scaled:
+                metrics[f"rec_err_{stat}{scaled}/{column}"] = stats[stat] * scale
+    metrics["rec_err_mean"] = summary["overall_mean"]
+    if scaled:
+        metrics[f"rec_err_mean{scaled}"] = summary["overall_mean"] * scale
+    tracker.log_metrics(metrics)
+    key = f"- `{cfg.table.name}`" + (f" on {test_dataset}" if suffix else "") + ":"
+    cells = ", ".join(f"{column} {stats['mean'] * scale:.4g}" for column, stats in groups.items())
+    line = f"{key} RecErr{f' x{scale:g}' if scaled else ''} {cells} (mean over {n_shapes} test shapes)"
+    note = tracker.run_tags().get(NOTE_TAG, "")
+    tracker.describe_run(_with_evaluation_line(note, key, line))
+    shown = [view_column("metrics", f"rec_err_mean{scaled}/{column}") for column in groups]
+    tracker.add_view_columns(shown, order_by=shown[0] if shown else None)  # the runs table's RecErr columns
+    return run_id
 
 
 def convergence_table_step(cfg: DictConfig, runs: Mapping[str, Sequence[str | Path]]) -> Path:
@@ -620,6 +630,23 @@ def _save_embeddings(path: Path, embeddings: Mapping[str, Any]) -> Path:
         with open(tmp, "wb") as handle:
             np.savez_compressed(handle, **{name: np.asarray(values) for name, values in embeddings.items()})
     return path
+
+
+def _check_eval_dir_holds_no_other_config(eval_dir: Path, train_hash: str, evaluate_hash: str) -> None:
+    """Refuse to overwrite another configuration's evaluation: ``paths.eval_dir`` names table,
+    dataset, model and seed but not the config, so an evaluation run by hand with an override
+    (``model.train.batch_size=4``) would silently replace the table's summary. Snakemake deletes a
+    job's outputs before it reruns one, so its re-evaluations never meet an old summary here."""
+    summary_path = eval_dir / "summary.json"
+    if not summary_path.exists():
+        return
+    old = json.loads(summary_path.read_text())
+    held = (old.get("config_hash"), old.get("evaluate_hash", evaluate_hash))
+    if held != (train_hash, evaluate_hash):
+        raise ValueError(
+            f"{summary_path} holds the evaluation of config {held[0]} (evaluate {held[1]}), not of this "
+            f"run's {train_hash} (evaluate {evaluate_hash}): delete it to replace it, or set "
+            "paths.eval_dir=<another folder> to keep both")
 
 
 def _test_config(cfg: DictConfig) -> tuple[DictConfig, str]:

@@ -24,7 +24,7 @@ def main() -> None:
     parser.add_argument("--threads", type=int, default=1)
     args = parser.parse_args()
     torch.set_num_threads(args.threads)
-    cfg = run_config(args.table, args.model, args.seed, args.results)
+    cfg = run_config(args.table, args.model, args.seed, args.results, args.dataset)
     models = load_model_bundle(Path(run_dir_of(cfg)) / "model.pt", device="cpu")
     kind = next(iter(models.units().values())).input_kind
     members = load_members(cfg, kind)

@@ -519,24 +519,30 @@ def _compose_run_plan(experiment: str, overrides: Sequence[str]) -> list[RunSpec
 
 def run_argument_parser(doc: str) -> argparse.ArgumentParser:
     """The command line of a diagnostic that loads one run of a plan: ``--table --model --seed
-    --results``, the arguments of :func:`run_config` (the description: ``doc``'s first line)."""
+    --dataset --results``, the arguments of :func:`run_config` (the description: ``doc``'s first line)."""
     parser = argparse.ArgumentParser(description=doc.splitlines()[0])
     parser.add_argument("--table", required=True, help="the experiment whose plan holds the run")
     parser.add_argument("--model", required=True)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--dataset", default=None, help="the run's dataset, where the plan has several "
+                                                        "(default: the plan's first)")
     parser.add_argument("--results", default="results")
     return parser
 
 
-def run_config(experiment: str, model: str, seed: int = 0, results: str = "results") -> DictConfig:
+def run_config(experiment: str, model: str, seed: int = 0, results: str = "results",
+               dataset: str | None = None) -> DictConfig:
     """The composed config of one run of ``experiment``'s plan (benchmarks and diagnostics that
-    load a trained run: its directory is :func:`run_dir_of` of this config).
+    load a trained run: its directory is :func:`run_dir_of` of this config); ``dataset`` picks
+    among the plan's datasets (None: its first run of ``model`` and ``seed``).
 
     Raises:
-        ConfigError: the plan has no run of ``model`` with ``seed``.
+        ConfigError: the plan has no run of ``model`` with ``seed`` (on ``dataset``).
     """
     overrides = [f"paths.results={results}"]
-    spec = next((s for s in run_plan(experiment, overrides) if s.model == model and s.seed == seed), None)
+    spec = next((s for s in run_plan(experiment, overrides) if s.model == model and s.seed == seed
+                 and dataset in (None, s.dataset)), None)
     if spec is None:
-        raise ConfigError(f"{experiment} has no run of model {model!r} with seed {seed}")
+        where = f" on {dataset}" if dataset else ""
+        raise ConfigError(f"{experiment} has no run of model {model!r} with seed {seed}{where}")
     return compose_config([*spec.overrides, *overrides])

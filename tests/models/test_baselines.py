@@ -216,25 +216,30 @@ def test_parameter_counts_for_the_horse(shared_data):
 
 @pytest.mark.filterwarnings("ignore:`torch.jit.script` is deprecated:DeprecationWarning")  # torch_geometric's import
 def test_sparse_and_torch_geometric_chebyshev_convolutions_agree(syn):
+    """The sparse backend with L̂ in COO and in CSR (the layout CoMA holds), and torch_geometric's."""
     _, info = syn
     edges = mesh_edges(info.faces)
     lhat = scaled_mesh_laplacian(edges, 153)
     x = torch.randn(153, 4, 16)  # node-major (n, B, C)
     for c_in, c_out in [(16, 32), (16, 3)]:  # direct recursion and Clenshaw
         torch.manual_seed(1)
-        sparse = MeshChebConv(c_in, c_out, 6)
+        coo = MeshChebConv(c_in, c_out, 6)
+        csr = MeshChebConv(c_in, c_out, 6)
         pyg = MeshChebConv(c_in, c_out, 6, backend="pyg")
-        pyg.load_state_dict(sparse.state_dict())
+        csr.load_state_dict(coo.state_dict())
+        pyg.load_state_dict(coo.state_dict())
         outputs, grads = [], []
-        for conv, extra in [(sparse, ()), (pyg, (torch.as_tensor(edges.T.copy()),))]:
+        for conv, matrix, extra in [(pyg, lhat, (torch.as_tensor(edges.T.copy()),)), (coo, lhat, ()),
+                                    (csr, lhat.to_sparse_csr(), ())]:
             inputs = x[..., :c_in].clone().requires_grad_(True)
-            out = conv(inputs, lhat, *extra)
+            out = conv(inputs, matrix, *extra)
             (out * torch.linspace(-1, 1, out.numel()).reshape(out.shape)).sum().backward()
             outputs.append(out.detach())
             grads.append([inputs.grad, *(p.grad for p in conv.parameters())])
-        torch.testing.assert_close(outputs[0], outputs[1], atol=1e-5, rtol=1e-4)
-        for mine, theirs in zip(*grads):  # the symmetric sparse product's backward too
-            torch.testing.assert_close(mine, theirs, atol=1e-4, rtol=1e-4)
+        for output, grad in zip(outputs[1:], grads[1:]):
+            torch.testing.assert_close(output, outputs[0], atol=1e-5, rtol=1e-4)
+            for mine, theirs in zip(grad, grads[0]):  # the symmetric sparse product's backward too
+                torch.testing.assert_close(mine, theirs, atol=1e-4, rtol=1e-4)
 
 
 @pytest.mark.parametrize("name", ["coma", "neural3dmm"])
@@ -313,10 +318,14 @@ def test_configs_compose_with_the_thesis_latent_sizes_and_paper_training():
     assert model_kwargs(coma) == {"channels": [16, 16, 16, 32], "K": 6, "downsampling_factors": [4.0] * 4,
                                   "backend": "sparse", "loss": "l1"}  # the papers' L1
     settings = train_settings(to_plain(coma))
-    # the paper's 8e-3 is for a decaying schedule the loop does not have (conf/model/coma.yaml)
-    assert (settings.lr, settings.weight_decay, settings.epochs, settings.batch_size) == (1e-3, 0.0, 300, 16)
+    # the paper's 8e-3 x 0.99 per epoch measured worse here; batch 4, not 16, for 34 frames (conf/model/coma.yaml)
+    assert (settings.lr, settings.weight_decay, settings.epochs, settings.batch_size) == (1e-3, 0.0, 300, 4)
+    assert settings.lr_decay == 1.0
     neural = compose_config(["dataset=gallop", "model=neural3dmm"])
     assert neural.model.latent_dim == 1024
+    settings = train_settings(to_plain(neural))  # the authors' schedule, batch 4 (conf/model/neural3dmm.yaml)
+    assert (settings.lr, settings.weight_decay, settings.epochs, settings.batch_size) == (1e-3, 5e-5, 300, 4)
+    assert (settings.lr_decay, settings.lr_decay_every) == (0.99, 1)
     model = build_model("neural3dmm", 153, neural.model.latent_dim, **{**model_kwargs(neural),
                                                                        "downsampling_factors": SYN_FACTORS})
     assert isinstance(model, Neural3DMM) and model.spiral_rings == [2, 2, 1, 1] and model.dilation == [2, 2, 1, 1]

@@ -42,14 +42,15 @@ Where we differ, and why:
 
 * Normalization: the whole mesh to zero mean and unit standard deviation (§8.1), not the
   authors' per-vertex standardization (:class:`.sampling.SampledMeshAutoencoder`).
-* Loss and optimizer: the shared loop's Adam on the vertex-wise MSE of eq. (2.3); the paper
-  trains with an L1 loss, SGD with momentum 0.9 (PyTorch port: Adam, no weight decay), learning
-  rate 8e-3 decayed by 0.99 per epoch, batch 16, 300 epochs. The thesis says nothing of its
-  baseline optimizers. On the GALLOP horse (seed 0, mean shape 108.7) a constant 8e-3 does not
-  converge (test RecErr 76.8 after 100 epochs), the paper's schedule — 8e-3 × 0.99 per epoch
-  (``train.lr_decay=0.99``, ``lr_decay_every=1``), 300 epochs — gives 12.4, and a constant 1e-3
-  gives 16.7 after 100 and 7.57 after 300 epochs (thesis 3.2 ± 0.3), so ``conf/model/coma.yaml``
-  trains at a constant 1e-3 with the paper's batch size and epochs.
+* Loss and optimizer: the shared loop's Adam on the paper's L1 loss (``model.loss: l1``; MSE, eq.
+  (2.3), with ``mse``); the paper trains with SGD with momentum 0.9 (PyTorch port: Adam, no weight
+  decay), learning rate 8e-3 decayed by 0.99 per epoch, batch 16, 300 epochs. The thesis says
+  nothing of its baseline optimizers. On the GALLOP horse (seed 0, mean shape 108.7) a constant
+  8e-3 does not converge (test RecErr 76.8 after 100 epochs, MSE), the paper's schedule — 8e-3 ×
+  0.99 per epoch, 300 epochs — gives 12.4, a constant 1e-3 7.57 after 300 epochs with MSE and 6.16
+  with L1 (thesis 3.2 ± 0.3). With 34 training frames per animal batch 16 is 3 Adam steps per epoch;
+  batch 4 gives 9, and 4.12 ± 0.42 against 6.87 ± 0.56 over 3 seeds, so ``conf/model/coma.yaml``
+  trains at a constant 1e-3, batch 4, 300 epochs (``coma_batch16``: the paper's batch).
 * Initialization: the whole ``(K, C_in, C_out)`` filter Xavier-uniform as the port does (a
   bound ``sqrt(6 / (C_in C_out + K C_out))``). torch_geometric's own per-term Glorot bound is
   about three times larger; with it, 500 steps on bent SYN triangles ended above the mean
@@ -61,6 +62,7 @@ Where we differ, and why:
 from __future__ import annotations
 
 import math
+import warnings
 from typing import Any, Mapping, Sequence
 
 import numpy as np
@@ -218,14 +220,22 @@ class MeshChebConv(nn.Module):
 
 
 class _Graphs(nn.Module):
-    """The scaled Laplacian (and edges, for the pyg backend) of every convolved level, as buffers."""
+    """The scaled Laplacian (and edges, for the pyg backend) of every convolved level, as buffers.
+
+    ``L̂`` is held in CSR, not COO: ``torch.sparse.mm`` with a CSR matrix is 1.4-1.7x faster for two
+    Chebyshev layers' forward + backward on the horse at batch 4, 1.1x at batch 16, one CPU thread
+    (the narrower the dense factor, the larger the gain; ``tests/models/test_baselines.py`` checks that
+    both layouts and torch_geometric agree)."""
 
     def __init__(self, hierarchy: MeshHierarchy, levels: int):
         super().__init__()
         self.levels = levels
         for level in range(levels):
             edges = mesh_edges(hierarchy.faces[level])
-            self.register_buffer(f"lhat_{level}", scaled_mesh_laplacian(edges, hierarchy.sizes[level]), persistent=False)
+            with warnings.catch_warnings():  # torch's one-time "CSR support is in beta" notice
+                warnings.filterwarnings("ignore", "Sparse CSR tensor support is in beta", UserWarning)
+                lhat = scaled_mesh_laplacian(edges, hierarchy.sizes[level]).to_sparse_csr()
+            self.register_buffer(f"lhat_{level}", lhat, persistent=False)
             self.register_buffer(f"edges_{level}", torch.as_tensor(edges.T.copy()), persistent=False)
 
     def lhat(self, level: int) -> torch.Tensor:

@@ -12,7 +12,8 @@ thesis) skips the larger animals; the line says so.
     .venv/bin/python benchmarks/bench_baselines_epoch.py --coma-backends sparse pyg --epochs 1
     .venv/bin/python benchmarks/bench_baselines_epoch.py --device cuda --epochs 5
 
-Settings: each model's ``conf/model/<model>.yaml`` (Table 8.1's hr, the papers' batch size 16),
+Settings: each model's ``conf/model/<model>.yaml`` (Table 8.1's hr; batch 4, MeshConv the papers' 16 —
+the README's figures up to 2026-12-24 were measured at 16),
 the dataset's normalization (``conf/dataset/gallop.yaml``); the first epoch (warm-up: allocator,
 sparse layouts) is timed apart from the rest. ``cpu s/epoch`` is the process's CPU time: on a
 shared machine, wall time well above CPU time / threads means the cores were busy elsewhere.

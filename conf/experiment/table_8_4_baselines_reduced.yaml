@@ -1,7 +1,7 @@
 # @package _global_
 # REDUCED setting of Table 8.4 for the fixed-connectivity baselines on BEAMS (not a thesis setting:
 # the thesis runs no baseline on TRUCK): 30 epochs, one seed, one model per component (630
-# training frames each, 40 steps of 16 per epoch). MeshConv and the SubdivNet-AE are left out here
+# training frames each, 158 Adam steps of 4 per epoch at the defaults). MeshConv and the SubdivNet-AE are left out here
 # (MeshConv ~400 s per BEAMS epoch on one core); `snakemake -c2 table_8_4` has all four.
 defaults:
   - beams
@@ -17,4 +17,4 @@ table:
   seeds: [0]
   include_thesis_models: false
   notes:
-    - "REDUCED: 30 epochs (the papers: 300), one seed, lr 1e-3, one model per BEAMS component; component-wise errors averaged; compare with PCA per component (0.024) and the patch PCA of table_8_4."
+    - "REDUCED: 30 epochs (the papers: 300), one seed, the defaults otherwise (lr 1e-3, L1 loss, batch 4; Neural3DMM with its authors' lr x 0.99 per epoch), one model per BEAMS component; component-wise errors averaged; compare with PCA per component (0.024) and the patch PCA of table_8_4."

@@ -21,7 +21,8 @@ latent_vertices: [0]
 # The thesis could not train MeshConv on the elephant (42,321 vertices, > 20 M parameters, out of
 # a 40 GB GPU; Table 8.2 "–"). Ours would have ~50 M parameters there and ~5x the horse's step time.
 max_vertices: 30000
-train:  # the thesis gives no optimizer settings for its baselines; batch and epochs as the other baselines.
+train:  # the thesis gives no optimizer settings for its baselines; 300 epochs as the other baselines, batch 16
+  # (the others' batch 4 was measured for them, not for MeshConv, ~24 s per horse epoch on one core).
   # Authors' released configuration: Adam lr 1e-4, L1 + Laplacian loss, ~10^5 steps; GALLOP gives
   # 34 training frames per animal (3 steps of 16 per epoch), so 300 epochs are 900 steps.
   lr: 1.0e-3

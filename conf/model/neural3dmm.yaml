@@ -19,14 +19,18 @@ reference_vertex: 0
 loss: l1  # the authors' training loss (mean absolute coordinate error); mse: eq. (2.3). For CoMA
 # on the horse L1 lowered the test RecErr from 7.57 to 6.16 (conf/model/coma.yaml); for Neural3DMM it raised
 # it from 6.92 to 7.19 (300 epochs, seed 0; table_8_2_baselines_horse_reduced), kept for the authors' setting.
-train:  # the authors' settings (Neural3DMM code, DFAUST); the thesis gives none for its baselines.
-  # Authors: Adam lr 1e-3 decayed by 0.99 per epoch (not used here; train.lr_decay=0.99
-  # train.lr_decay_every=1 sets it), weight decay 5e-5, batch 16, 300 epochs, L1 loss. With the
-  # MSE loss a constant 1e-3 converges: GALLOP horse test RecErr 12.5 after 60 epochs
-  # (weight decay 0), 6.92 after 300 (seed 0; thesis 4.7 ± 0.1; mean shape 108.7).
-  # With the L1 loss (table_8_2_baselines_horse_reduced, 300 epochs, seed 0): 7.19 constant, 5.33 with
-  # the authors' decay (neural3dmm_lr_decay), 3.43 with the decay at batch 4 (neural3dmm_batch4_lr_decay).
+train:  # the authors' settings (Neural3DMM code, DFAUST) but the batch; the thesis gives none for its baselines.
+  # Authors: Adam lr 1e-3 decayed by 0.99 per epoch (1e-3 -> 4.9e-5 by epoch 300), weight decay 5e-5,
+  # batch 16, 300 epochs, L1 loss. Batch 4 here, as conf/model/coma.yaml: 34 training frames per
+  # GALLOP animal give 3 Adam steps per epoch at 16, 9 at 4. GALLOP horse, 300 epochs, L1 loss
+  # (table_8_2_baselines_horse_reduced, seed 0): 7.19 at batch 16 with a constant rate
+  # (neural3dmm_batch16_constant_lr), 6.99 at batch 4 constant (neural3dmm_constant_lr), 5.33 at batch
+  # 16 with the decay (neural3dmm_batch16), 3.43 with both (this default); seeds 0-2 3.45 ± 0.15 against
+  # 7.92 ± 0.61 for batch 16 constant (table_8_2_baselines_horse_seeds_reduced; thesis 4.7 ± 0.1).
+  # With MSE and batch 16 constant: 12.5 after 60 epochs (weight decay 0), 6.92 after 300.
   lr: 1.0e-3
   weight_decay: 5.0e-5
-  batch_size: 16
+  batch_size: 4
+  lr_decay: 0.99
+  lr_decay_every: 1
   epochs: 300

@@ -12,9 +12,11 @@ arch: subdivnet
 latent_dim: 1024
 encoder_channels: [16, 6]
 decoder_channels: [32, 16]
-train:  # the thesis gives no optimizer settings for its baselines; the other baselines' Adam at 1e-3,
-  # batch 16, 300 epochs (not yet tuned on GALLOP).
+train:  # the thesis gives no optimizer settings for its baselines; Adam at 1e-3 and batch 4 as
+  # conf/model/coma.yaml (9 Adam steps per epoch on GALLOP's 34 training frames per animal), 300 epochs.
+  # GALLOP horse, seed 0: 11.6 at batch 4, 18.4 at batch 16 (subdivnet_batch16;
+  # table_8_2_baselines_horse_reduced; thesis 7.0 ± 1.8), both still underfit.
   lr: 1.0e-3
   weight_decay: 0.0
-  batch_size: 16
+  batch_size: 4
   epochs: 300

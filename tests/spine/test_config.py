@@ -175,6 +175,11 @@ def test_run_config_is_the_plans_run_and_refuses_a_model_outside_it():
     assert cfg.paths.results == "/tmp/meshae-results"
     with pytest.raises(ConfigError, match="no run of model 'fc_ae'"):
         run_config("table_8_6_cosma_reduced", "fc_ae")
+    camel = run_config("table_8_2_baselines_seed0_reduced", "coma", 0, dataset="gallop_camel")
+    assert camel.dataset.name == "gallop_camel" and list(camel.dataset.params.animals) == ["camel"]
+    assert run_config("table_8_2_baselines_seed0_reduced", "coma").dataset.name == "gallop_horse"
+    with pytest.raises(ConfigError, match="on gallop_elephant"):
+        run_config("table_8_2_baselines_horse_reduced", "coma", 0, dataset="gallop_elephant")
 
 
 def test_compose_config_memo_returns_an_independent_copy_each_call():
@@ -347,21 +352,52 @@ def test_the_true_map_seed_table_reuses_the_schedule_tables_seed_0():
     assert compose_config(seeds_table).model.maps == "supervised"
 
 
-def test_the_horse_baseline_table_trains_the_papers_300_epochs_and_reuses_the_table_8_2_runs():
+def _baseline_train(overrides):
     from meshae.run.config import _effective_train, to_plain
 
-    for model, loss in (("coma", "l1"), ("neural3dmm", "l1"), ("subdivnet", "mse")):
-        horse = compose_config(["experiment=table_8_2_baselines_horse_reduced", f"model={model}"])
-        train = _effective_train(to_plain(horse, ("dataset", "model", "train")))
-        assert (train["epochs"], train["lr"], train["batch_size"], horse.model.loss) == (300, 1.0e-3, 16, loss)
+    cfg = compose_config(overrides)
+    return cfg, _effective_train(to_plain(cfg, ("dataset", "model", "train")))
+
+
+def test_the_baselines_train_the_papers_300_epochs_at_batch_4_and_the_horse_tables_reuse_table_8_2s_runs():
+    for model, loss, lr_decay in (("coma", "l1", 1.0), ("neural3dmm", "l1", 0.99), ("subdivnet", "mse", 1.0)):
+        horse, train = _baseline_train(["experiment=table_8_2_baselines_horse_reduced", f"model={model}"])
+        assert (train["epochs"], train["lr"], train["batch_size"], horse.model.loss) == (300, 1.0e-3, 4, loss)
+        assert train.get("lr_decay", 1.0) == lr_decay
         assert list(horse.dataset.params.animals) == ["horse"]
         thesis_table = compose_config(["experiment=table_8_2", "dataset=gallop_horse", f"model={model}"])
         assert config_hash(horse, "train") == config_hash(thesis_table, "train")
-    for model in ("coma", "neural3dmm"):  # the batch-4 controls differ in the batch size alone
-        base = compose_config(["experiment=table_8_2_baselines_horse_reduced", f"model={model}"])
-        control = compose_config(["experiment=table_8_2_baselines_horse_reduced", f"model={model}_batch4"])
-        base_train = _effective_train(to_plain(base, ("dataset", "model", "train")))
-        control_train = _effective_train(to_plain(control, ("dataset", "model", "train")))
-        assert control_train == {**base_train, "batch_size": 4}
-        assert {**to_plain(control, ["model"])["model"], "name": model, "train": None} == \
-            {**to_plain(base, ["model"])["model"], "train": None}
+        per_animal = compose_config(["experiment=table_8_2_baselines_seed0_reduced", f"model={model}"])
+        assert config_hash(per_animal, "train") == config_hash(horse, "train")
+    _, meshconv = _baseline_train(["experiment=table_8_2", "model=meshconv"])
+    assert meshconv["batch_size"] == 16  # not measured at batch 4
+
+
+def test_the_baseline_controls_differ_from_the_defaults_in_the_one_setting_their_name_says():
+    def differs(control, model):
+        base_cfg, base = _baseline_train(["experiment=table_8_2_baselines_horse_reduced", f"model={model}"])
+        control_cfg, changed = _baseline_train(["experiment=table_8_2_baselines_horse_reduced", f"model={control}"])
+        assert {**to_plain(control_cfg, ["model"])["model"], "name": model, "train": None} == \
+            {**to_plain(base_cfg, ["model"])["model"], "train": None}
+        assert set(changed) == set(base)
+        return {key: value for key, value in changed.items() if base[key] != value}
+
+    from meshae.run.config import to_plain
+
+    assert differs("coma_batch16", "coma") == {"batch_size": 16}
+    assert differs("subdivnet_batch16", "subdivnet") == {"batch_size": 16}
+    assert differs("coma_lr_decay", "coma") == {"lr_decay": 0.99, "lr_decay_every": 1}
+    assert differs("neural3dmm_batch16", "neural3dmm") == {"batch_size": 16}
+    assert differs("neural3dmm_constant_lr", "neural3dmm") == {"lr_decay": 1.0}
+    assert differs("neural3dmm_batch16_constant_lr", "neural3dmm") == {"batch_size": 16, "lr_decay": 1.0}
+    for model in ("coma_batch16", "coma", "neural3dmm_batch16_constant_lr", "neural3dmm"):  # the 3-seed table's seed 0
+        seeds = compose_config(["experiment=table_8_2_baselines_horse_seeds_reduced", f"model={model}"])
+        horse = compose_config(["experiment=table_8_2_baselines_horse_reduced", f"model={model}"])
+        assert list(seeds.table.seeds) == [0, 1, 2]
+        assert config_hash(seeds, "train") == config_hash(horse, "train")
+
+
+def test_the_50_epoch_baseline_table_keeps_the_setting_it_was_measured_with():
+    cfg, train = _baseline_train(["experiment=table_8_2_baselines_reduced", "model=subdivnet_batch16"])
+    assert (train["epochs"], train["batch_size"], cfg.model.loss) == (50, 16, "mse")
+    assert list(cfg.table.models) == ["subdivnet_batch16", "meshconv"]

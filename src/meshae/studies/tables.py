@@ -44,10 +44,9 @@ MODEL_LABELS = {
     "cclb_ae_unsupervised_xyz_reverse_maps": "unsupervised CCLB-AE, coordinates among the descriptors + reversed ZoomOut (ours)",
     "cclb_ae_template_ops": "CCLB-AE (template operators)", "cclb_ae_beams": "CCLB-AE",
     "cclb_ae_torch_adam": "CCLB-AE, torch's Adam (beta2 = 0.999)",
-    "coma_batch4": "CoMA, batch 4 (ours)",
-    "coma_batch4_lr_decay": "CoMA, batch 4 (ours), lr x 0.99 per epoch", "neural3dmm_batch4": "Neural3DMM, batch 4 (ours)",
-    "neural3dmm_lr_decay": "Neural3DMM, the authors' lr x 0.99 per epoch",
-    "neural3dmm_batch4_lr_decay": "Neural3DMM, batch 4 (ours), the authors' lr x 0.99 per epoch",
+    "coma_batch16": "CoMA, the paper's batch 16", "coma_lr_decay": "CoMA, lr x 0.99 per epoch",
+    "neural3dmm_constant_lr": "Neural3DMM, constant lr", "neural3dmm_batch16": "Neural3DMM, the authors' batch 16",
+    "neural3dmm_batch16_constant_lr": "Neural3DMM, batch 16, constant lr", "subdivnet_batch16": "SubdivNet, batch 16",
     "cclb_ae_no_rec_loss": "CCLB-AE w/o reconstruction loss", "global_pooling_supervised": "w/o spectral pooling",
     **{f"cclb_k2_{k2}": f"CCLB-AE k2 = {k2}, F = {1040 // k2}" for k2 in (1, 5, 10, 20, 26, 40, 52, 65)},
     **{f"cosma_{kind}_{variant}": f"{kind.capitalize()} CoSMA {label}" for kind in ("spatial", "spectral")
@@ -60,8 +59,9 @@ THESIS_MODEL_IDS = {"cosma_spatial": "spatial_cosma", "cosma_spectral": "spectra
                     "cclb_ae_beams": "cclb_ae", "cclb_ae_unsupervised_fine_maps": "cclb_ae",
                     "cclb_ae_unsupervised_deformed_maps": "cclb_ae", "cclb_ae_unsupervised_deformed_k100_maps": "cclb_ae",
                     "cclb_ae_unsupervised_xyz_maps": "cclb_ae", "cclb_ae_unsupervised_xyz_reverse_maps": "cclb_ae",
-                    "cclb_ae_unsupervised_reverse_maps": "cclb_ae", "coma_batch4": "coma", "coma_batch4_lr_decay": "coma", "neural3dmm_batch4": "neural3dmm",
-                    "neural3dmm_lr_decay": "neural3dmm", "neural3dmm_batch4_lr_decay": "neural3dmm"}
+                    "cclb_ae_unsupervised_reverse_maps": "cclb_ae", "coma_batch16": "coma", "coma_lr_decay": "coma",
+                    "neural3dmm_constant_lr": "neural3dmm", "neural3dmm_batch16": "neural3dmm",
+                    "neural3dmm_batch16_constant_lr": "neural3dmm", "subdivnet_batch16": "subdivnet"}
 
 
 def load_thesis_numbers() -> pd.DataFrame:

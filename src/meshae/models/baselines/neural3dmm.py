@@ -38,12 +38,12 @@ Where we differ, and why:
   is walked once, counter-clockwise, without a gap. Non-manifold fans (several cycles) list the
   neighbours the walk did not reach after it, by index.
 * Normalization (§8.1), loss and optimizer as for CoMA (:mod:`.coma`): whole-mesh
-  standardization; the shared loop's Adam on the MSE of eq. (2.3) (the authors: L1 loss, Adam
-  1e-3 decayed by 0.99 per epoch, weight decay 5e-5, batch 16, 300 epochs — the thesis gives no
-  baseline settings; ``conf/model/neural3dmm.yaml`` keeps lr, weight decay, batch and epochs at a
-  constant rate — the decay is expressible, ``train.lr_decay=0.99``, ``lr_decay_every=1``, but was
-  not measured here: on the GALLOP horse (mean shape 108.7) a constant 1e-3 reaches test RecErr
-  12.5 after 60 epochs (weight decay 0) and 6.92 after 300 (weight decay 5e-5, seed 0; thesis 4.7 ± 0.1)).
+  standardization; the shared loop's Adam on the authors' L1 loss with their lr 1e-3 decayed by
+  0.99 per epoch, weight decay 5e-5 and 300 epochs, but batch 4 instead of their 16 (the thesis
+  gives no baseline settings): on the GALLOP horse (mean shape 108.7, 34 training frames, 300
+  epochs) test RecErr 3.45 ± 0.15 over 3 seeds against 7.92 ± 0.61 at batch 16 and a constant rate
+  (thesis 4.7 ± 0.1); seed 0: 5.33 at batch 16 with the decay, 6.99 at batch 4 without it
+  (``conf/model/neural3dmm_*.yaml``).
 """
 
 from __future__ import annotations

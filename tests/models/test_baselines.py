@@ -121,6 +121,31 @@ def test_spiral_starts_at_its_vertex_towards_the_reference_and_has_the_configure
     assert all(np.array_equal(t[:, 0], np.arange(len(t))) for t in model.spirals)
 
 
+
+@pytest.mark.parametrize("channels", [(16, 3), (3, 16)])
+def test_spiral_conv_is_the_linear_map_of_the_gathered_spiral_in_either_order(channels):
+    """Both orders of SpiralConv (project first for C_out < C_in) equal the reference: the
+    spiral's features concatenated, the dummy vertex reading zeros, through the one Linear."""
+    from meshae.models.baselines.neural3dmm import SpiralConv
+
+    torch.manual_seed(0)
+    c_in, c_out = channels
+    spirals = np.array([[0, 1, 2, 5], [1, 2, 0, 5], [2, 0, 1, 3], [3, 4, 5, 5], [4, 3, 2, 1]])  # 5: dummy
+    conv = SpiralConv(c_in, c_out, spirals)
+    assert conv.project_first == (c_out < c_in)
+    x = torch.randn(2, 5, c_in, dtype=torch.float64, requires_grad=True)
+    conv = conv.double()
+    padded = torch.cat([x, torch.zeros(2, 1, c_in, dtype=torch.float64)], dim=1)
+    reference = conv.linear(padded[:, torch.as_tensor(spirals)].reshape(2, 5, -1))
+    out = conv(x)
+    torch.testing.assert_close(out, reference)
+    grad_out = torch.randn_like(out)
+    grads = torch.autograd.grad(out, [x, conv.linear.weight], grad_out)
+    expected = torch.autograd.grad(reference, [x, conv.linear.weight], grad_out)
+    for got, want in zip(grads, expected):
+        torch.testing.assert_close(got, want)
+
+
 # --------------------------------------------------------------------------- models
 
 

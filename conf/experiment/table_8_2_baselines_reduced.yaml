@@ -6,7 +6,7 @@
 # SubdivNet-AE (SR meshes): ~15 per animal. The thesis setting is `snakemake -c2 table_8_2` (300 epochs, 3 seeds).
 # The SubdivNet-AE at batch 16, the setting this table was measured with (2026-12-15; the default is
 # batch 4 since 2026-12-25). CoMA and Neural3DMM, measured here then with MSE at batch 16 (README), left
-# it when L1, batch 4 and Neural3DMM's lr decay became their defaults: table_8_2_baselines_seed0_reduced
+# it when L1, batch 4 and Neural3DMM's lr decay became their defaults: table_8_2_baselines_per_animal
 # has them at the papers' 300 epochs.
 defaults:
   - override /dataset: gallop

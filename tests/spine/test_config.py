@@ -175,9 +175,9 @@ def test_run_config_is_the_plans_run_and_refuses_a_model_outside_it():
     assert cfg.paths.results == "/tmp/meshae-results"
     with pytest.raises(ConfigError, match="no run of model 'fc_ae'"):
         run_config("table_8_6_cosma_reduced", "fc_ae")
-    camel = run_config("table_8_2_baselines_seed0_reduced", "coma", 0, dataset="gallop_camel")
+    camel = run_config("table_8_2_baselines_per_animal", "coma", 0, dataset="gallop_camel")
     assert camel.dataset.name == "gallop_camel" and list(camel.dataset.params.animals) == ["camel"]
-    assert run_config("table_8_2_baselines_seed0_reduced", "coma").dataset.name == "gallop_horse"
+    assert run_config("table_8_2_baselines_per_animal", "coma").dataset.name == "gallop_horse"
     with pytest.raises(ConfigError, match="on gallop_elephant"):
         run_config("table_8_2_baselines_horse_reduced", "coma", 0, dataset="gallop_elephant")
 
@@ -367,7 +367,7 @@ def test_the_baselines_train_the_papers_300_epochs_at_batch_4_and_the_horse_tabl
         assert list(horse.dataset.params.animals) == ["horse"]
         thesis_table = compose_config(["experiment=table_8_2", "dataset=gallop_horse", f"model={model}"])
         assert config_hash(horse, "train") == config_hash(thesis_table, "train")
-        per_animal = compose_config(["experiment=table_8_2_baselines_seed0_reduced", f"model={model}"])
+        per_animal = compose_config(["experiment=table_8_2_baselines_per_animal", f"model={model}"])
         assert config_hash(per_animal, "train") == config_hash(horse, "train")
     _, meshconv = _baseline_train(["experiment=table_8_2", "model=meshconv"])
     assert meshconv["batch_size"] == 16  # not measured at batch 4

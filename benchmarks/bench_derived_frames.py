@@ -13,6 +13,7 @@ the polish improves the original frames (0.0348 -> 0.0325) and worsens the deriv
 
 from __future__ import annotations
 
+import argparse
 from dataclasses import replace
 from pathlib import Path
 
@@ -36,6 +37,7 @@ def derived_frames(root: Path, animal: str, reference: np.ndarray) -> np.ndarray
 
 
 def main() -> None:
+    argparse.ArgumentParser(description=__doc__.splitlines()[0]).parse_args()  # no options; --help
     from meshae.datasets.gallop import load_gallop, load_gallop_reference_pose
     from meshae.paths import shared_data_dir
     from meshae.remesh.pipeline import remesh_mesh

@@ -374,6 +374,8 @@ def test_the_baselines_train_the_papers_300_epochs_at_batch_4_and_the_horse_tabl
 
 
 def test_the_baseline_controls_differ_from_the_defaults_in_the_one_setting_their_name_says():
+    from meshae.run.config import to_plain
+
     def differs(control, model):
         base_cfg, base = _baseline_train(["experiment=table_8_2_baselines_horse_reduced", f"model={model}"])
         control_cfg, changed = _baseline_train(["experiment=table_8_2_baselines_horse_reduced", f"model={control}"])
@@ -381,8 +383,6 @@ def test_the_baseline_controls_differ_from_the_defaults_in_the_one_setting_their
             {**to_plain(base_cfg, ["model"])["model"], "train": None}
         assert set(changed) == set(base)
         return {key: value for key, value in changed.items() if base[key] != value}
-
-    from meshae.run.config import to_plain
 
     assert differs("coma_batch16", "coma") == {"batch_size": 16}
     assert differs("subdivnet_batch16", "subdivnet") == {"batch_size": 16}

@@ -55,8 +55,10 @@ def test_tiny_end_to_end_and_mlflow_contents(tmp_path):
 
     # Table 8.10's columns from the same run: the loop records each epoch's seconds in run.json
     fc_run = Path(run_dir_of(_cfg(tmp_path, "model=fc_ae"))) / "run.json"
-    (epoch_seconds,) = json.loads(fc_run.read_text())["epoch_seconds_history"].values()
+    fc_info = json.loads(fc_run.read_text())
+    (epoch_seconds,) = fc_info["epoch_seconds_history"].values()
     assert len(epoch_seconds) == 2 and all(seconds > 0 for seconds in epoch_seconds)
+    assert fc_info["epoch_seconds_total"] == pytest.approx(sum(epoch_seconds))
     convergence = convergence_table_step(_cfg(tmp_path, "table.name=smoke_convergence"), runs={"fc_ae": [fc_run]})
     row = pd.read_csv(tmp_path / "tables/smoke_convergence.csv", index_col=0).loc["FC-AE"]
     assert convergence.exists() and row["epochs"] == 2 and float(row["seconds per epoch"]) == pytest.approx(

@@ -351,12 +351,16 @@ def train_step(cfg: DictConfig) -> Path:
             # per epoch, for Table 8.10's convergence column (meshae.studies.convergence)
             "train_loss_history": {name: [epoch["train_loss"] for epoch in history] for name, history in histories.items()},
             "epoch_seconds_history": {name: [epoch.get("epoch_seconds") for epoch in history]
-                                      for name, history in histories.items()}}
+                                      for name, history in histories.items()},
+            # all epochs', a resumed run's earlier ones included (train_seconds: this call's wall time)
+            "epoch_seconds_total": float(sum(epoch.get("epoch_seconds") or 0.0 for history in histories.values()
+                                             for epoch in history))}
     if tested:  # the test curve, unscaled RecErr (eq. 8.1)
         info["test_rec_err_history"] = tested
     out = _write_json(run_dir / "run.json", info)
     shutil.rmtree(resume_dir, ignore_errors=True)
-    log.info("trained %s on %s (seed %d) in %.1f s -> %s", cfg.model.name, cfg.dataset.name, cfg.train.seed, seconds, run_dir)
+    log.info("trained %s on %s (seed %d) in %.1f s (its epochs, a resumed run's earlier ones included: %.1f s) -> %s",
+             cfg.model.name, cfg.dataset.name, cfg.train.seed, seconds, info["epoch_seconds_total"], run_dir)
     return out
 
 

@@ -16,7 +16,8 @@ import pandas as pd
 import pytest
 
 from meshae.run.config import ConfigError, compose_config, config_hash, run_dir_of
-from meshae.run.steps import convergence_table_step, evaluate_step, prepare_step, table_step, train_step
+from meshae.run.steps import (convergence_table_step, evaluate_step, prepare_step, summary_paths, table_step,
+                              train_step)
 
 TINY = ["experiment=smoke", "train.device=cpu"]
 
@@ -224,3 +225,20 @@ def test_an_evaluation_with_another_config_refuses_to_overwrite_the_tables_summa
     elsewhere = evaluate_step(_cfg(tmp_path, "model=pca", "tracking=none", "model.latent_dim=3",
                                    f"paths.eval_dir={tmp_path / 'by_hand'}"))
     assert json.loads(elsewhere.read_text())["config_hash"] == config_hash(override)
+
+
+def test_a_partial_table_shows_the_runs_evaluated_so_far_and_names_the_missing_ones(tmp_path):
+    cfg = _cfg(tmp_path, "model=pca", "tracking=none")
+    prepare_step(cfg)
+    train_step(cfg)
+    evaluate_step(cfg)
+    with pytest.raises(FileNotFoundError, match="evaluations missing.*table.partial=true"):
+        table_step(_cfg(tmp_path, "tracking=none"))
+    table = table_step(_cfg(tmp_path, "tracking=none", "table.partial=true"))
+    assert table == tmp_path / "tables/smoke_partial.md" and not (tmp_path / "tables/smoke.md").exists()
+    text = table.read_text()
+    planned = len(summary_paths(_cfg(tmp_path)))
+    assert text.startswith(f"# PARTIAL (1 of {planned} runs)")
+    assert f"not evaluated yet ({planned - 1}): " in text and "/fc_ae/seed0/summary.json" in text
+    csv = pd.read_csv(tmp_path / "tables/smoke_partial.csv", index_col=0)
+    assert csv.loc["PCA", "seeds"] == 1 and csv.loc["FC-AE", "seeds"] == 0

@@ -254,6 +254,9 @@ class TableConfig:
     # train here, test there (Table 8.7): {training dataset: [datasets its runs are also evaluated on]};
     # their columns are named <column>_from_<training dataset>
     test_on: Dict[str, List[str]] = field(default_factory=dict)
+    # meshae-table only: build <name>_partial from the runs evaluated so far (the missing ones listed
+    # in its notes) instead of failing; the full table's files are never written this way
+    partial: bool = False
 
 
 @dataclass

@@ -531,11 +531,11 @@ def _write_figure(path: Path, make) -> Path | None:
         return None
 
 
-def _table_bars(cfg: DictConfig, frame):
+def _table_bars(cfg: DictConfig, frame, title: str):
     from meshae.viz.figures import table_bar_figure
 
     scale = f" x{cfg.table.scale:g}" if cfg.table.scale != 1 else ""
-    return table_bar_figure(frame, title=cfg.table.title, value_label=f"RecErr (eq. 8.1){scale}")
+    return table_bar_figure(frame, title=title, value_label=f"RecErr (eq. 8.1){scale}")
 
 
 def _loss_curve(cfg: DictConfig, histories: Mapping[str, Sequence[Mapping[str, float]]], test_curves=None):
@@ -680,15 +680,25 @@ def table_step(cfg: DictConfig, summaries: Sequence[str | Path] | None = None, o
     """Assemble ``<paths.tables>/<table>.csv`` and ``.md`` from the runs' ``summary.json``.
 
     ``summaries`` default to those of the table's run plan composed with ``overrides``
-    (the command line's, minus the experiment choice).
+    (the command line's, minus the experiment choice). With ``table.partial`` the table of the
+    runs evaluated so far is written as ``<table>_partial``, its title and notes saying which runs
+    it lacks; without it a missing evaluation is an error.
     """
     from meshae.studies.tables import assemble_table, write_table
 
     check_config(cfg)
     files = [Path(p) for p in (summaries if summaries is not None else summary_paths(cfg, overrides))]
     missing = [str(p) for p in files if not p.exists()]
-    if missing:
-        raise FileNotFoundError(f"table {cfg.table.name}: evaluations missing: {missing[:5]}{' ...' if len(missing) > 5 else ''}")
+    name, title, gaps = cfg.table.name, cfg.table.title, []
+    if missing and not cfg.table.partial:
+        raise FileNotFoundError(f"table {cfg.table.name}: evaluations missing: {missing[:5]}{' ...' if len(missing) > 5 else ''} "
+                                "(table.partial=true builds the table of the runs evaluated so far)")
+    if cfg.table.partial:
+        if len(missing) == len(files):
+            raise FileNotFoundError(f"table {cfg.table.name}: none of its {len(files)} runs is evaluated yet")
+        name, title = f"{name}_partial", f"PARTIAL ({len(files) - len(missing)} of {len(files)} runs): {title or name}"
+        gaps = [f"not evaluated yet ({len(missing)}): " + ", ".join(missing)] if missing else []
+        files = [p for p in files if p.exists()]
     records = [json.loads(p.read_text()) for p in files]
     columns = list(cfg.table.columns) or list(cfg.table.datasets)
     thesis_columns = dict(cfg.table.thesis_columns)
@@ -702,11 +712,12 @@ def table_step(cfg: DictConfig, summaries: Sequence[str | Path] | None = None, o
     notes = list(cfg.table.notes) + [
         f"seeds per model: {seeds} (a seed-independent model, e.g. the closed-form PCA, runs once: std 0 by construction)",
         f"runs: {len(records)}; MLflow experiment: {cfg.tracking.experiment}",
+        *gaps,
     ]
-    _, md_path = write_table(frame, cfg.paths.tables, cfg.table.name, title=cfg.table.title, notes=notes)
-    _write_figure(Path(cfg.paths.tables) / f"{cfg.table.name}.png", lambda: _table_bars(cfg, frame))
+    _, md_path = write_table(frame, cfg.paths.tables, name, title=title, notes=notes)
+    _write_figure(Path(cfg.paths.tables) / f"{name}.png", lambda: _table_bars(cfg, frame, title))
     tracker = make_tracker(cfg)
-    if tracker.enabled:  # the experiment's description shows the table (its title line is the description's)
+    if tracker.enabled and not cfg.table.partial:  # the experiment's description shows the table (its title line is the description's)
         body = "\n".join(line for line in md_path.read_text().splitlines() if not line.startswith("# "))
         try:
             tracker.describe_experiment(f"### Table (built {time.strftime('%Y-%m-%d %H:%M')})\n\n{body.strip()}")

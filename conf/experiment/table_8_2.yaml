@@ -9,6 +9,12 @@ table:
   thesis_table: "8.2"
   title: "Table 8.2: reconstruction errors on GALLOP"
   datasets: [gallop]
+  # the one-model-per-animal models (PCA, FC-AE, the baselines) train one job per animal: two cores
+  # train two animals at once, and the tables of one animal (Table 8.8's, the horse baselines') share the runs
+  per_connectivity_datasets:
+    gallop: [gallop_horse, gallop_camel, gallop_elephant]
+  not_run:
+    meshconv: [gallop_elephant]  # model.max_vertices = 30,000 (the notes)
   models: [pca, fc_ae, patch_pca, cosma_spatial, cosma_spectral, coma, neural3dmm, subdivnet, meshconv, cclb_ae]
   seeds: [0, 1, 2]
   columns: [horse, camel, elephant]

@@ -3,9 +3,11 @@
 # two cores train two animals at once: the papers' 300 epochs at the defaults (batch 4, L1 loss;
 # Neural3DMM with its authors' lr x 0.99 per epoch), the thesis's 3 seeds. The thesis gives no
 # settings for its baselines: these are the ones that measured best on the horse over 3 seeds
-# (table_8_2_baselines_horse_seeds_reduced). The horse runs are that table's (same hashes).
+# (table_8_2_baselines_horse_seeds_reduced). Every run is table_8_2's (which trains its
+# one-model-per-animal models per animal too) and the horse runs the horse tables' (same hashes):
+# this table is Table 8.2's baseline rows alone.
 # Seconds per epoch at batch 4, two jobs on 2 cores (2026-12-25, horse / camel / elephant):
-# CoMA 2.0 / 5.9 / 10-14, Neural3DMM ~3.5 / 18 / 28.6; ~3.5 h per seed, Neural3DMM on the elephant 2 h 20 min.
+# CoMA 2.0 / 5.9 / 10-14, Neural3DMM ~3.5 / 18 / 22-29; ~3.5 h per seed, Neural3DMM on the elephant ~1 h 50 min.
 # Single runs: snakemake -c1 results/evaluate/table_8_2_baselines_per_animal/gallop_<animal>/<model>/seed<k>/summary.json
 defaults:
   - override /dataset: gallop_horse

@@ -23,7 +23,9 @@ def test_every_experiment_file_composes_with_each_of_its_runs():
         plan = run_plan(name)  # composes experiment x dataset x model; checks table.name == file name
         cfg = compose_config([f"experiment={name}"])
         assert cfg.table.name == name and cfg.tracking.experiment == name
-        assert {spec.dataset for spec in plan} == set(cfg.table.datasets)
+        split = {d for listed in cfg.table.datasets for d in cfg.table.per_connectivity_datasets.get(listed, [])}
+        unsplit = {d for d in cfg.table.datasets if d not in cfg.table.per_connectivity_datasets}
+        assert unsplit | split <= {spec.dataset for spec in plan} <= set(cfg.table.datasets) | split
         assert {spec.model for spec in plan} == set(cfg.table.models)
         for spec in plan:
             assert spec.run_dir.endswith(f"train/{spec.dataset}/{spec.model}/seed{spec.seed}-{spec.config_hash}")
@@ -166,6 +168,52 @@ def test_table_8_10_plans_table_8_2s_own_runs():
     assert {s.model for s in of_8_10} == {"cosma_spatial", "cosma_spectral", "cclb_ae"} and len(of_8_10) == 9
     assert all(s.run_dir == of_8_2[(s.model, s.seed)] for s in of_8_10)
 
+
+
+def test_table_8_2_trains_its_one_model_per_animal_models_one_job_per_animal():
+    """table.per_connectivity_datasets: PCA, FC-AE and the baselines of Table 8.2 train on the
+    per-animal datasets (the runs of the horse tables and the per-animal baseline table), the joint
+    models on all of GALLOP; MeshConv not on the elephant (table.not_run)."""
+    from collections import Counter
+
+    from meshae.run.config import table_members
+
+    plan = run_plan("table_8_2")
+    jobs = Counter((s.dataset, s.model) for s in plan)
+    animals = ("gallop_horse", "gallop_camel", "gallop_elephant")
+    for model in ("fc_ae", "coma", "neural3dmm", "subdivnet"):
+        assert [jobs[(d, model)] for d in (*animals, "gallop")] == [3, 3, 3, 0]
+    assert [jobs[(d, "pca")] for d in animals] == [1, 1, 1]
+    assert [jobs[(d, "meshconv")] for d in (*animals, "gallop")] == [3, 3, 0, 0]
+    for model in ("patch_pca", "cosma_spatial", "cosma_spectral", "cclb_ae"):
+        assert [jobs[(d, model)] for d in animals] == [0, 0, 0] and jobs[("gallop", model)] >= 1
+    per_animal = {(s.dataset, s.model, s.seed): s.run_dir for s in run_plan("table_8_2_baselines_per_animal")}
+    assert per_animal and all(run_dir == next(s.run_dir for s in plan if (s.dataset, s.model, s.seed) == key)
+                              for key, run_dir in per_animal.items())
+    horse = {(s.model, s.seed): s.run_dir for s in run_plan("table_8_2_baselines_horse_reduced")}
+    assert horse[("coma", 0)] == next(s.run_dir for s in plan if (s.dataset, s.model, s.seed) == ("gallop_horse", "coma", 0))
+    datasets, _ = table_members("table_8_2_baselines_reduced")  # not split: one job for all animals
+    assert "gallop_horse" not in datasets
+
+
+@pytest.mark.parametrize("table_yaml, error", [
+    ("  per_connectivity_datasets:\n    gallop: [gallop_horse, gallop_camel]\n", "not the sequences of gallop"),
+    ("  per_connectivity_datasets:\n    gallop: [gallop_horse, gallop_camel, gallop_elephant]\n"
+     "  not_run:\n    coma: [gallop_cat]\n", r"table.not_run\[coma\] .* names \['gallop_cat'\]"),
+])
+def test_a_per_connectivity_split_must_hold_the_datasets_sequences(tmp_path, monkeypatch, table_yaml, error):
+    import shutil
+
+    from meshae.run.config import CONF_DIR_ENV, config_dir
+
+    conf = tmp_path / "conf"
+    shutil.copytree(config_dir(), conf)
+    (conf / "experiment/split.yaml").write_text(
+        "# @package _global_\ndefaults:\n  - override /dataset: gallop\ntable:\n  name: split\n"
+        "  datasets: [gallop]\n  models: [coma]\n" + table_yaml)
+    monkeypatch.setenv(CONF_DIR_ENV, str(conf))
+    with pytest.raises(ConfigError, match=error):
+        run_plan("split")
 
 def test_run_config_is_the_plans_run_and_refuses_a_model_outside_it():
     from meshae.run.config import run_config

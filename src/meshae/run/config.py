@@ -458,7 +458,8 @@ def table_members(experiment: str, overrides: Sequence[str] = ()) -> tuple[froze
         return frozenset(s.dataset for s in specs), frozenset(s.model for s in specs)
     if not members_file.exists():
         table = compose_config([f"experiment={experiment}", *overrides]).table
-        atomic_write_text(members_file, json.dumps({"datasets": list(table.datasets), "models": list(table.models)}))
+        split = [d for listed in table.datasets for d in table.per_connectivity_datasets.get(listed, [])]
+        atomic_write_text(members_file, json.dumps({"datasets": [*table.datasets, *split], "models": list(table.models)}))
     members = json.loads(members_file.read_text())
     return frozenset(members["datasets"]), frozenset(members["models"])
 
@@ -481,39 +482,79 @@ def _compose_run_plan(experiment: str, overrides: Sequence[str]) -> list[RunSpec
     if base.table.name != experiment:
         raise ConfigError(f"experiment/{experiment}.yaml sets table.name={base.table.name!r}; it must be {experiment!r}")
     specs = []
-    for dataset in base.table.datasets:
+    for listed in base.table.datasets:
         for model in base.table.models:
-            cfg = compose_config([f"experiment={experiment}", f"dataset={dataset}", f"model={model}", *overrides])
-            plain_cfg = compose_config([f"dataset={dataset}", *overrides])
-            if config_hash(cfg, "prepare") != config_hash(plain_cfg, "prepare"):
-                raise ConfigError(
-                    f"experiment/{experiment}.yaml changes dataset.loader/params of {dataset!r}, but the prepared "
-                    f"data are shared by name (paths.prepared); add a dataset file (conf/dataset/<variant>.yaml) instead"
-                )
-            if cfg.dataset.name != dataset or cfg.model.name != model:
-                raise ConfigError(
-                    f"dataset/{dataset}.yaml or model/{model}.yaml sets another name "
-                    f"({cfg.dataset.name!r}, {cfg.model.name!r}); names must equal the file names"
-                )
-            needs_sr = model_input_kind(cfg) == "semiregular"
-            if needs_sr and cfg.dataset.semiregular is None:
-                raise ConfigError(f"model {model!r} takes semi-regular meshes, but dataset {dataset!r} has no SR "
-                                  "collection (dataset.semiregular is null)")
-            seeds = list(base.table.seeds)[:1] if cfg.model.seed_independent else list(base.table.seeds)
-            context = _cclb_context(cfg)
-            test_cfgs = [compose_config([f"dataset={test}", *overrides]) for test in base.table.test_on.get(dataset, [])]
-            for seed in seeds:
-                cfg.train.seed = int(seed)
-                own = RunSpec(
-                    table=experiment, dataset=dataset, model=model, seed=int(seed), config_hash=config_hash(cfg),
-                    evaluate_hash=config_hash(cfg, "evaluate"), prepare_hash=config_hash(cfg, "prepare"),
-                    prepared=cfg.paths.prepared, prepared_sr=cfg.paths.prepared_sr if needs_sr else None,
-                    run_dir=run_dir_of(cfg), eval_dir=eval_dir_of(cfg),
-                    real_data=bool(cfg.dataset.real_data), cclb_context=context,
-                    test_every=_test_every(cfg),
-                )
-                specs.append(own)
-                specs += [_cross_spec(own, cfg, test_cfg, needs_sr) for test_cfg in test_cfgs]
+            for dataset in _job_datasets(base, listed, model, overrides):
+                specs += _dataset_model_specs(experiment, base, dataset, model, overrides)
+    return specs
+
+
+def _job_datasets(base: DictConfig, dataset: str, model: str, overrides: Sequence[str]) -> list[str]:
+    """The datasets whose jobs train ``model`` for the table's ``dataset``: its
+    ``table.per_connectivity_datasets`` for a per-connectivity model, less ``table.not_run`` of
+    the model, else the dataset itself.
+
+    Raises:
+        ConfigError: the split datasets do not hold exactly the dataset's sequences, or the dataset
+            has test-only sequences or cross-dataset tests, which a split cannot keep.
+    """
+    from meshae.models.base import model_class
+
+    split = list(base.table.per_connectivity_datasets.get(dataset, []))
+    if not split:
+        return [dataset]
+    cfg = compose_config([f"dataset={dataset}", f"model={model}", *overrides])
+    if not model_class(cfg.model.arch).per_connectivity:
+        return [dataset]
+    where = f"table.per_connectivity_datasets[{dataset}] of {base.table.name}"
+    if list(cfg.dataset.test_only) or dataset in base.table.test_on:
+        raise ConfigError(f"{where}: {dataset} has test-only sequences or cross-dataset tests; a split cannot keep them")
+    animals = [list(compose_config([f"dataset={d}", *overrides]).dataset.params.get("animals", [])) for d in split]
+    if sorted(sum(animals, [])) != sorted(cfg.dataset.params.get("animals", [None])):
+        raise ConfigError(f"{where}: {split} hold {animals}, not the sequences of {dataset} "
+                          f"({list(cfg.dataset.params.get('animals', []))})")
+    skipped = list(base.table.not_run.get(model, []))
+    unknown = [d for d in skipped if d not in split]
+    if unknown:
+        raise ConfigError(f"table.not_run[{model}] of {base.table.name} names {unknown}, not among {split}")
+    return [d for d in split if d not in skipped]
+
+
+def _dataset_model_specs(experiment: str, base: DictConfig, dataset: str, model: str,
+                         overrides: Sequence[str]) -> list[RunSpec]:
+    """The runs (one per seed, and their cross-dataset evaluations) of ``model`` on ``dataset``."""
+    specs = []
+    cfg = compose_config([f"experiment={experiment}", f"dataset={dataset}", f"model={model}", *overrides])
+    plain_cfg = compose_config([f"dataset={dataset}", *overrides])
+    if config_hash(cfg, "prepare") != config_hash(plain_cfg, "prepare"):
+        raise ConfigError(
+            f"experiment/{experiment}.yaml changes dataset.loader/params of {dataset!r}, but the prepared "
+            f"data are shared by name (paths.prepared); add a dataset file (conf/dataset/<variant>.yaml) instead"
+        )
+    if cfg.dataset.name != dataset or cfg.model.name != model:
+        raise ConfigError(
+            f"dataset/{dataset}.yaml or model/{model}.yaml sets another name "
+            f"({cfg.dataset.name!r}, {cfg.model.name!r}); names must equal the file names"
+        )
+    needs_sr = model_input_kind(cfg) == "semiregular"
+    if needs_sr and cfg.dataset.semiregular is None:
+        raise ConfigError(f"model {model!r} takes semi-regular meshes, but dataset {dataset!r} has no SR "
+                          "collection (dataset.semiregular is null)")
+    seeds = list(base.table.seeds)[:1] if cfg.model.seed_independent else list(base.table.seeds)
+    context = _cclb_context(cfg)
+    test_cfgs = [compose_config([f"dataset={test}", *overrides]) for test in base.table.test_on.get(dataset, [])]
+    for seed in seeds:
+        cfg.train.seed = int(seed)
+        own = RunSpec(
+            table=experiment, dataset=dataset, model=model, seed=int(seed), config_hash=config_hash(cfg),
+            evaluate_hash=config_hash(cfg, "evaluate"), prepare_hash=config_hash(cfg, "prepare"),
+            prepared=cfg.paths.prepared, prepared_sr=cfg.paths.prepared_sr if needs_sr else None,
+            run_dir=run_dir_of(cfg), eval_dir=eval_dir_of(cfg),
+            real_data=bool(cfg.dataset.real_data), cclb_context=context,
+            test_every=_test_every(cfg),
+        )
+        specs.append(own)
+        specs += [_cross_spec(own, cfg, test_cfg, needs_sr) for test_cfg in test_cfgs]
     return specs
 
 

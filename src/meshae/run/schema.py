@@ -254,6 +254,14 @@ class TableConfig:
     # train here, test there (Table 8.7): {training dataset: [datasets its runs are also evaluated on]};
     # their columns are named <column>_from_<training dataset>
     test_on: Dict[str, List[str]] = field(default_factory=dict)
+    # {dataset: its one-connectivity datasets}: a per-connectivity model (the baselines, PCA, FC-AE)
+    # trains one job per listed dataset instead of one for all its connectivities, e.g. gallop ->
+    # [gallop_horse, gallop_camel, gallop_elephant] (§8.1's one model per animal): the animals train
+    # in parallel and tables of one animal share the runs
+    per_connectivity_datasets: Dict[str, List[str]] = field(default_factory=dict)
+    # {model: [split datasets it does not run on]}: e.g. MeshConv's model.max_vertices rules out the
+    # elephant (its cell reads "–", the reason in the table's notes)
+    not_run: Dict[str, List[str]] = field(default_factory=dict)
     # meshae-table only: build <name>_partial from the runs evaluated so far (the missing ones listed
     # in its notes) instead of failing; the full table's files are never written this way
     partial: bool = False

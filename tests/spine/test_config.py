@@ -200,6 +200,7 @@ def test_table_8_2_trains_its_one_model_per_animal_models_one_job_per_animal():
     ("  per_connectivity_datasets:\n    gallop: [gallop_horse, gallop_camel]\n", "not the sequences of gallop"),
     ("  per_connectivity_datasets:\n    gallop: [gallop_horse, gallop_camel, gallop_elephant]\n"
      "  not_run:\n    coma: [gallop_cat]\n", r"table.not_run\[coma\] .* names \['gallop_cat'\]"),
+    ("  per_connectivity_datasets:\n    gallop: [gallop_horse, syn]\n", "a split needs datasets of gallop's loader"),
 ])
 def test_a_per_connectivity_split_must_hold_the_datasets_sequences(tmp_path, monkeypatch, table_yaml, error):
     import shutil

@@ -509,10 +509,15 @@ def _job_datasets(base: DictConfig, dataset: str, model: str, overrides: Sequenc
     where = f"table.per_connectivity_datasets[{dataset}] of {base.table.name}"
     if list(cfg.dataset.test_only) or dataset in base.table.test_on:
         raise ConfigError(f"{where}: {dataset} has test-only sequences or cross-dataset tests; a split cannot keep them")
-    animals = [list(compose_config([f"dataset={d}", *overrides]).dataset.params.get("animals", [])) for d in split]
-    if sorted(sum(animals, [])) != sorted(cfg.dataset.params.get("animals", [None])):
+    # the sequences are known before loading only where the loader lists them (GALLOP's params.animals)
+    parts = [compose_config([f"dataset={d}", *overrides]).dataset for d in split]
+    if "animals" not in cfg.dataset.params or any(part.loader != cfg.dataset.loader for part in parts):
+        raise ConfigError(f"{where}: a split needs datasets of {dataset}'s loader that list their sequences "
+                          f"(params.animals), got loaders {[part.loader for part in parts]}")
+    animals = [list(part.params.get("animals", [])) for part in parts]
+    if sorted(sum(animals, [])) != sorted(cfg.dataset.params.animals):
         raise ConfigError(f"{where}: {split} hold {animals}, not the sequences of {dataset} "
-                          f"({list(cfg.dataset.params.get('animals', []))})")
+                          f"({list(cfg.dataset.params.animals)})")
     skipped = list(base.table.not_run.get(model, []))
     unknown = [d for d in skipped if d not in split]
     if unknown:

@@ -676,6 +676,23 @@ def summary_paths(cfg: DictConfig, overrides: Sequence[str] = ()) -> list[Path]:
     return [Path(spec.eval_dir) / "summary.json" for spec in plan]
 
 
+def _evaluated_summaries(cfg: DictConfig, files: Sequence[Path]) -> tuple[list[Path], str, str, list[str]]:
+    """The summaries a table is built from, its file name, title and notes on missing runs: all of
+    them (a missing one is an error) or, with ``table.partial``, those evaluated so far."""
+    missing = [str(p) for p in files if not p.exists()]
+    if not cfg.table.partial:
+        if missing:
+            raise FileNotFoundError(f"table {cfg.table.name}: evaluations missing: {missing[:5]}"
+                                    f"{' ...' if len(missing) > 5 else ''} "
+                                    "(table.partial=true builds the table of the runs evaluated so far)")
+        return list(files), cfg.table.name, cfg.table.title, []
+    if len(missing) == len(files):
+        raise FileNotFoundError(f"table {cfg.table.name}: none of its {len(files)} runs is evaluated yet")
+    title = f"PARTIAL ({len(files) - len(missing)} of {len(files)} runs): {cfg.table.title or cfg.table.name}"
+    gaps = [f"not evaluated yet ({len(missing)}): " + ", ".join(missing)] if missing else []
+    return [p for p in files if p.exists()], f"{cfg.table.name}_partial", title, gaps
+
+
 def table_step(cfg: DictConfig, summaries: Sequence[str | Path] | None = None, overrides: Sequence[str] = ()) -> Path:
     """Assemble ``<paths.tables>/<table>.csv`` and ``.md`` from the runs' ``summary.json``.
 
@@ -688,17 +705,7 @@ def table_step(cfg: DictConfig, summaries: Sequence[str | Path] | None = None, o
 
     check_config(cfg)
     files = [Path(p) for p in (summaries if summaries is not None else summary_paths(cfg, overrides))]
-    missing = [str(p) for p in files if not p.exists()]
-    name, title, gaps = cfg.table.name, cfg.table.title, []
-    if missing and not cfg.table.partial:
-        raise FileNotFoundError(f"table {cfg.table.name}: evaluations missing: {missing[:5]}{' ...' if len(missing) > 5 else ''} "
-                                "(table.partial=true builds the table of the runs evaluated so far)")
-    if cfg.table.partial:
-        if len(missing) == len(files):
-            raise FileNotFoundError(f"table {cfg.table.name}: none of its {len(files)} runs is evaluated yet")
-        name, title = f"{name}_partial", f"PARTIAL ({len(files) - len(missing)} of {len(files)} runs): {title or name}"
-        gaps = [f"not evaluated yet ({len(missing)}): " + ", ".join(missing)] if missing else []
-        files = [p for p in files if p.exists()]
+    files, name, title, gaps = _evaluated_summaries(cfg, files)
     records = [json.loads(p.read_text()) for p in files]
     columns = list(cfg.table.columns) or list(cfg.table.datasets)
     thesis_columns = dict(cfg.table.thesis_columns)

@@ -113,6 +113,12 @@ def test_columns_map_to_thesis_settings_and_gallop_columns():
     summaries = [{"model": "pca", "seed": 0, "groups": {"horse": {"mean": 1.0}, "camel": {"mean": 2.0}}}]
     frame = assemble_table(summaries, "8.2", ["horse", "camel", "elephant"], ["pca"], include_thesis_models=False)
     assert list(frame.index) == ["PCA"] and frame.loc["PCA", "elephant"] == "–"
+    uneven = assemble_table(
+        [{"model": "coma", "seed": seed, "groups": {"horse": {"mean": 1.0 + seed}}} for seed in range(3)]
+        + [{"model": "coma", "seed": 1, "groups": {"camel": {"mean": 5.0}}}],
+        "8.2", ["horse", "camel", "elephant"], ["coma"], include_thesis_models=False)
+    assert uneven.loc["CoMA", "horse"] == "2 ± 0.82" and uneven.loc["CoMA", "camel"] == "5 (1 of 3 runs)"
+    assert uneven.loc["CoMA", "elephant"] == "–"
     beams = assemble_table([{"model": "pca", "seed": 0, "groups": {"beams": {"mean": 0.5}}}], "8.4", ["beams"],
                            ["pca"], thesis_columns={"beams": "truck"})
     assert beams.loc["CCLB-AE", "beams (thesis)"] == "0.03 ± 0.001"

@@ -196,7 +196,7 @@ def test_table_bar_figure_draws_ours_and_the_thesis_where_they_exist():
     from meshae.viz.figures import table_bar_figure
 
     frame = pd.DataFrame({"seeds": [1, 3, 0], "horse": ["0.0691", "5.47 ± 0.27", "not run"],
-                          "horse (thesis)": ["–", "–", "1.5 ± 0.05"], "camel": ["0.204", "243 ± 2e+02", "not run"],
+                          "horse (thesis)": ["–", "–", "1.5 ± 0.05"], "camel": ["0.204", "243 (1 of 3 runs)", "not run"],
                           "camel (thesis)": ["–", "–", "3.7 ± 0.03"]},
                          index=pd.Index(["PCA", "FC-AE", "Spatial CoSMA"], name="model"))
     figure = table_bar_figure(frame, title="t")

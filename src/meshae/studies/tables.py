@@ -132,6 +132,7 @@ def assemble_table(
         record: dict[str, str | int] = {"model": MODEL_LABELS.get(model, model)}
         runs = [s for s in summaries if s["model"] == model]
         record["seeds"] = len({s["seed"] for s in runs})
+        counts = {column: sum(column in s.get("groups", {}) for s in runs) for column in columns}
         for column in columns:
             values = [float(s["groups"][column]["mean"]) * scale for s in runs if column in s.get("groups", {})]
             if model not in models:
@@ -140,6 +141,8 @@ def assemble_table(
                 record[column] = DASH
             else:
                 record[column] = format_cell(float(np.mean(values)), float(np.std(values)) if len(values) > 1 else None)
+                if len(values) < max(counts.values()):  # a partial table: this cell rests on fewer runs
+                    record[column] += f" ({len(values)} of {max(counts.values())} runs)"
             record[f"{column} (thesis)"] = thesis_cell(numbers, table, setting_of[column], THESIS_MODEL_IDS.get(model, model))
         records.append(record)
     return pd.DataFrame.from_records(records).set_index("model")

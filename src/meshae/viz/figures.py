@@ -294,8 +294,9 @@ def remeshing_figure(ir_vertices: np.ndarray, ir_faces: np.ndarray, base_vertice
 
 
 def _cell_value(cell) -> tuple[float, float]:
-    """``"1.2 ± 0.3"`` → (1.2, 0.3); a number → (x, nan); "–", "not run", empty → (nan, nan)."""
-    text = str(cell).strip()
+    """``"1.2 ± 0.3"`` → (1.2, 0.3); a number → (x, nan); "–", "not run", empty → (nan, nan); a
+    partial table's run count (``"5 (1 of 3 runs)"``) is dropped."""
+    text = str(cell).strip().split(" (")[0]
     parts = text.split("±")
     try:
         mean = float(parts[0])
